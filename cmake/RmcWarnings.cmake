@@ -1,0 +1,16 @@
+# Our own targets build with warnings as errors; third-party headers come in as SYSTEM includes through their
+# imported targets, so their warnings do not stop us.
+add_library(rmc_warnings INTERFACE)
+target_compile_options(rmc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                              -Wold-style-cast -Wcast-align -Wnull-dereference -Werror)
+
+add_library(rmc_sanitizers INTERFACE)
+if(RMC_SANITIZE)
+  target_compile_options(rmc_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                  -fno-sanitize-recover=all)
+  target_link_options(rmc_sanitizers INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Every rmc target links this: warnings, and sanitizers when asked for.
+add_library(rmc_build_flags INTERFACE)
+target_link_libraries(rmc_build_flags INTERFACE rmc_warnings rmc_sanitizers)

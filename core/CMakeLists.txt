@@ -1,0 +1,10 @@
+# One library: every source file of core/src belongs to it (new files are picked up at the next configure).
+file(GLOB RMC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
+add_library(rmc_core ${RMC_CORE_SOURCES})
+add_library(rmc::core ALIAS rmc_core)
+target_include_directories(rmc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(rmc_core
+  PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp
+  PRIVATE rmc_build_flags)
+# The sanitizers must reach every program that links the library.
+target_link_libraries(rmc_core INTERFACE rmc_sanitizers)

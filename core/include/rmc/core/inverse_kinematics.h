@@ -1,0 +1,85 @@
+// Inverse kinematics of six-revolute arms whose last three axes intersect (Pieper, 1968; Craig, section 4.7),
+// with a general first three joints, and its refinement for real (identified) geometries whose wrist axes no
+// longer intersect exactly.
+//
+// The solver works on the modified-DH form of the robot (convention_conversion.h), in which the wrist centre is a
+// function of the first three joints only. Targets are tool poses in the world frame: the base and tool
+// transforms, the first link's (alpha_0, a_0) and the flange pair (a_6, alpha_6) are peeled off first.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rmc/core/forward_kinematics.h"
+#include "rmc/core/frame.h"
+#include "rmc/core/robot_model.h"
+
+namespace rmc {
+
+using JointVector = std::array<double, 6>;
+
+struct IkSolution {
+  JointVector q{};              // rad, each wrapped into (-pi, pi] and then shifted by 2 pi into the limits if possible
+  bool within_limits = false;   // every joint within the model's limits
+  bool wrist_singular = false;  // axes 4 and 6 aligned: only q4 + q6 (or q4 - q6) is determined
+  double position_error_m = 0.0;       // |p_fk(q) - p_target|, checked by forward kinematics
+  double orientation_error_rad = 0.0;  // angle of R_fk(q)^T R_target
+};
+
+enum class IkStatus {
+  kOk,              // at least one solution; solutions are sorted by distance to the seed if one was given
+  kUnreachable,     // no real solution: the target is outside the workspace
+  kNoSolutionWithinLimits,  // real solutions exist, none within the joint limits (solutions lists them)
+  kNotConverged,    // refinement on the real geometry did not reach the tolerance (solutions lists the best)
+  kInvalidInput,    // non-finite target or seed, or a rotation that is not orthonormal
+};
+
+const char* IkStatusName(IkStatus status);
+
+struct IkResult {
+  IkStatus status = IkStatus::kInvalidInput;
+  std::string message = "not solved";
+  std::vector<IkSolution> solutions;
+};
+
+struct IkOptions {
+  // A solution is accepted when forward kinematics reproduces the target to these tolerances.
+  double position_tolerance_m = 1e-12;
+  double orientation_tolerance_rad = 1e-12;
+  // Newton / Levenberg-Marquardt refinement on the real geometry: iterations per solution.
+  int max_refinement_iterations = 20;
+  // Below this sin(q5) the wrist is treated as singular (axes 4 and 6 aligned).
+  double wrist_singularity_threshold = 1e-9;
+};
+
+class InverseKinematics {
+ public:
+  // Throws std::invalid_argument naming the reason when the robot is not a 6R arm whose ideal geometry has a
+  // spherical wrist (after the idealisation described in docs/kinematics.md) or is degenerate (a_1 = 0 and
+  // sin(alpha_1) = 0 at once, sin(alpha_4) sin(alpha_5) = 0).
+  explicit InverseKinematics(const RobotModel& model, IkOptions options = {});
+
+  // True when the geometry itself has intersecting wrist axes, so no refinement is needed.
+  bool is_ideal() const;
+
+  // Every real solution (up to 8) for a tool pose in the world frame, each checked by forward kinematics on the
+  // real geometry. status kOk means at least one solution lies within the joint limits.
+  IkResult SolveAll(const Frame<double>& X_world_tool) const;
+
+  // The solution nearest to `seed` (joint-space distance, angles compared modulo 2 pi), preferring solutions
+  // within limits; solutions[0] is the choice, the others follow by distance.
+  IkResult SolveNearest(const Frame<double>& X_world_tool, const JointVector& seed) const;
+
+  // Follows a path of targets from `start`, choosing each step's solution nearest the previous one. Returns one
+  // result per target; the path stops at the first target that has no solution within limits (its result says why
+  // and the rest are left out).
+  std::vector<IkResult> SolvePath(const std::vector<Frame<double>>& targets, const JointVector& start) const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<const Impl> impl_;
+};
+
+}  // namespace rmc

@@ -1,0 +1,13 @@
+# Every tests/test_*.cc is one GoogleTest program; ctest runs each test case on its own (gtest_discover_tests).
+include(GoogleTest)
+file(GLOB RMC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
+foreach(source ${RMC_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE rmc::core GTest::gtest GTest::gtest_main GTest::gmock rmc_build_flags)
+  # Tests find robot files and reference tables through these, wherever the build folder is.
+  target_compile_definitions(${name} PRIVATE
+    RMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RMC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
