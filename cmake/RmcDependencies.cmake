@@ -15,6 +15,10 @@ find_package(Eigen3 3.4 QUIET NO_MODULE)
 rmc_require(Eigen3_FOUND libeigen3-dev "Eigen 3.4")
 
 # Ceres brings SuiteSparse (CHOLMOD, SPQR) with it: its Debian build has them compiled in.
+# SLEEF: vectorised sincos for the joint angles of forward kinematics (core/src/joint_trigonometry.cc).
+pkg_check_modules(SLEEF QUIET IMPORTED_TARGET sleef)
+rmc_require(SLEEF_FOUND libsleef-dev "SLEEF")
+
 find_package(Ceres 2.1 QUIET)
 rmc_require(Ceres_FOUND libceres-dev "Ceres Solver 2.1")
 pkg_check_modules(SUITESPARSE QUIET cholmod spqr)

@@ -2,7 +2,8 @@
 # imported targets, so their warnings do not stop us.
 add_library(rmc_warnings INTERFACE)
 target_compile_options(rmc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
-                                              -Wold-style-cast -Wcast-align -Wnull-dereference -Werror)
+                                              -Wold-style-cast -Wcast-align -Werror)
+# -Wnull-dereference is left out: GCC 12 reports false positives on std::vector at -O2 and above.
 
 add_library(rmc_sanitizers INTERFACE)
 if(RMC_SANITIZE)

@@ -5,6 +5,7 @@ add_library(rmc::core ALIAS rmc_core)
 target_include_directories(rmc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(rmc_core
   PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp
-  PRIVATE rmc_build_flags)
+  PRIVATE rmc_build_flags PkgConfig::SLEEF)
+target_compile_definitions(rmc_core PRIVATE RMC_HAVE_SLEEF=1)
 # The sanitizers must reach every program that links the library.
 target_link_libraries(rmc_core INTERFACE rmc_sanitizers)

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "rmc/core/frame.h"
+#include "rmc/core/joint_trigonometry.h"
 #include "rmc/core/parameters.h"
 #include "rmc/core/robot_model.h"
 
@@ -50,6 +51,7 @@ template <typename T>
 struct PreparedChain {
   ChainLayout layout;
   std::array<PreparedLink<T>, kMaxJoints> links;
+  std::array<T, kMaxJoints> theta_offsets;  // the links' theta offsets side by side, for JointCosSin
   T flange_a;
   CosSin<T> flange_alpha;
   bool has_flange;
@@ -86,6 +88,7 @@ PreparedChain<T> PrepareChain(const ChainLayout& layout, const T* geometry, bool
     const T* link = geometry + kValuesPerLink * i;
     PreparedLink<T>& out = chain.links[i];
     out.theta_offset = link[static_cast<int>(LinkValue::kThetaOffset)];
+    chain.theta_offsets[i] = out.theta_offset;
     out.d = link[static_cast<int>(LinkValue::kD)];
     out.a = link[static_cast<int>(LinkValue::kA)];
     out.alpha = MakeCosSin(link[static_cast<int>(LinkValue::kAlpha)]);
@@ -144,13 +147,15 @@ Frame<T> FlangePose(const PreparedChain<T>& chain, const T* q, Recorder& recorde
   Frame<T> frame;
   internal::ApplyTransform(chain.base, BaseIndex(n, 0), &frame, recorder);
   const bool standard = chain.layout.convention == Convention::kStandardDH;
+  std::array<CosSin<T>, kMaxJoints> joint_trig;
+  JointCosSin(q, chain.theta_offsets.data(), n, joint_trig.data());
   for (int i = 0; i < n; ++i) {
     const PreparedLink<T>& link = chain.links[i];
     const int base_index = kValuesPerLink * i;
     auto joint_rotation = [&]() {
       if constexpr (Recorder::kRecords)
         recorder.Rotation(base_index + static_cast<int>(LinkValue::kThetaOffset), Axis::kZ, frame);
-      frame.RotateLocal(Axis::kZ, MakeCosSin(T(q[i] + link.theta_offset)));
+      frame.RotateLocal(Axis::kZ, joint_trig[i]);
       if constexpr (Recorder::kRecords) recorder.Translation(base_index + static_cast<int>(LinkValue::kD), Axis::kZ, frame);
       frame.TranslateLocal(Axis::kZ, link.d);
     };

@@ -7,6 +7,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <type_traits>
 
 namespace rmc {
 
@@ -59,18 +61,35 @@ struct Frame {
 
   // Post-multiply by a rotation about this frame's own axis (the frame's origin does not move).
   void RotateLocal(Axis axis, const CosSin<T>& cs) {
-    // Columns i and j of R are the two axes that turn; for a rotation about k they are (k+1, k+2) mod 3.
+    // Columns i and j of R are the two axes that turn; for a rotation about k they are (k+1, k+2) mod 3. Written
+    // element by element: with ceres::Jet, Eigen column expressions would build temporaries of every Jet.
     const int k = static_cast<int>(axis);
     const int i = (k + 1) % 3;
     const int j = (k + 2) % 3;
-    const Vec3<T> ci = R.col(i);
-    const Vec3<T> cj = R.col(j);
-    R.col(i) = ci * cs.c + cj * cs.s;
-    R.col(j) = cj * cs.c - ci * cs.s;
+    if constexpr (std::is_same_v<T, double>) {
+      const Vec3<T> ci = R.col(i);
+      const Vec3<T> cj = R.col(j);
+      R.col(i) = ci * cs.c + cj * cs.s;
+      R.col(j) = cj * cs.c - ci * cs.s;
+    } else {
+      for (int r = 0; r < 3; ++r) {
+        const T a = R(r, i);
+        const T b = R(r, j);
+        R(r, i) = a * cs.c + b * cs.s;
+        R(r, j) = b * cs.c - a * cs.s;
+      }
+    }
   }
 
   // Post-multiply by a translation along this frame's own axis.
-  void TranslateLocal(Axis axis, const T& distance) { p += R.col(static_cast<int>(axis)) * distance; }
+  void TranslateLocal(Axis axis, const T& distance) {
+    const int k = static_cast<int>(axis);
+    if constexpr (std::is_same_v<T, double>) {
+      p += R.col(k) * distance;
+    } else {
+      for (int r = 0; r < 3; ++r) p[r] += R(r, k) * distance;
+    }
+  }
 };
 
 // Rotation matrix of an elementary rotation about a principal axis.

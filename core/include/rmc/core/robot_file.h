@@ -20,8 +20,10 @@ RobotModel LoadRobotFile(const std::string& path);
 // The same from YAML text; source_name stands for the file name in error messages.
 RobotModel ParseRobotYaml(const std::string& yaml_text, const std::string& source_name);
 
-// YAML text of a model in the robot-file format (lengths in m, angles in deg, 17 significant digits so that
-// loading it again gives the same doubles).
+// YAML text of a model in the robot-file format (lengths in m; angles in deg where the degree value converts back
+// exactly, else in rad; the shortest digits that read back as the same double), so that loading it again gives
+// the same doubles bit for bit. Throws std::invalid_argument for a model the format cannot hold or the loader
+// would refuse.
 std::string RobotToYaml(const RobotModel& model);
 
 // Writes the file atomically (a temporary file in the same folder, then rename), so a failure never leaves a

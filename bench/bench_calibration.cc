@@ -1,0 +1,73 @@
+// The Ceres identification of simulated A465 ruler campaigns, one core. Results: docs/performance.md.
+//   BM_CeresRelative/P/S: P placements of S steps each (constant camera orientation along each line, the camera's
+//   roll differing between placements), noise 10 um and joint repeatability 2.5e-5 rad.
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "rmc/core/campaign_simulation.h"
+#include "rmc/core/ceres_calibration.h"
+#include "rmc/core/deviations.h"
+#include "rmc/core/robot_file.h"
+
+namespace rmc {
+namespace {
+
+struct Problem {
+  RobotModel nominal;
+  Campaign campaign;
+};
+
+// Placements on chords 450 mm from the base, headings spread over 2 rad, a 600 mm line split into `steps` steps.
+Problem MakeProblem(int placements, int steps) {
+  Problem problem;
+  problem.nominal = LoadRobotFile(std::string(RMC_SOURCE_DIR) + "/config/robots/crs_a465.yaml");
+  problem.nominal.tool = {0.020, 0.010, 0.150, 0.0, 0.0, 0.0};
+  const RobotModel actual = ApplyDeviations(problem.nominal, RandomDeviations(problem.nominal, {1e-4, 1e-4}, 5));
+  std::vector<RulerPlacement> plan;
+  for (int i = 0; i < placements; ++i) {
+    const double heading = placements == 1 ? -0.6 : -1.6 + 2.0 * i / (placements - 1);
+    const double c = std::cos(heading), s = std::sin(heading);
+    RulerPlacement p;
+    p.name = "p" + std::to_string(i + 1);
+    p.nominal_pose = {c * -0.3 - s * 0.45, s * -0.3 + c * 0.45, 0.10 + 0.04 * (i % 3), 0.0, 0.0, heading};
+    p.steps = steps;
+    p.pitch_m = 0.6 / steps;
+    p.step_m = {p.pitch_m, 0.0, 0.0};
+    p.camera_roll_rad = 0.3 * (i % 5);
+    plan.push_back(p);
+  }
+  SimulationOptions options;
+  options.seed = 9;
+  options.teach_posture = {0.0, 0.3, 1.2, 0.0, 1.0, 0.0};
+  options.noise.offset_xy_m = options.noise.offset_z_m = 10e-6;
+  options.noise.joint_repeatability_rad = 2.5e-5;
+  problem.campaign = SimulateRulerCampaign(problem.nominal, actual, plan, options).campaign;
+  return problem;
+}
+
+void BM_CeresRelative(benchmark::State& state) {
+  const Problem problem = MakeProblem(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  int iterations = 0;
+  for (auto _ : state) {
+    const CalibrationResult result = CalibrateWithCeres(problem.nominal, problem.campaign);
+    if (!result.success) state.SkipWithError(result.message.c_str());
+    iterations = result.iterations;
+    benchmark::DoNotOptimize(result.final_cost);
+  }
+  state.counters["images"] = static_cast<double>(problem.campaign.ruler.size());
+  state.counters["solver_iterations"] = iterations;
+  state.SetComplexityN(static_cast<int64_t>(problem.campaign.ruler.size()));
+}
+BENCHMARK(BM_CeresRelative)
+    ->Args({3, 80})
+    ->Args({10, 100})
+    ->Args({30, 100})
+    ->Args({100, 100})
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity(benchmark::oN);
+
+}  // namespace
+}  // namespace rmc

@@ -1,0 +1,97 @@
+// Identification of a robot's geometry from a campaign: the results both solvers (Ceres, truncated SVD) report,
+// and the options they share.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "rmc/core/campaign.h"
+#include "rmc/core/observability.h"
+#include "rmc/core/parameters.h"
+#include "rmc/core/robot_model.h"
+
+namespace rmc {
+
+struct CalibrationOptions {
+  // Parameters the solver may change, by name; empty: the model's parameterisation (ModelParameterIndices).
+  std::vector<std::string> free_parameters;
+  // Analyse observability at the start and keep at nominal every free parameter the data cannot identify (the
+  // gauge freedoms of relative measurements among them). Off: solve for all free parameters regardless; the result
+  // is then only as good as the data allow.
+  bool fix_unidentifiable = true;
+  // Practical identifiability: a parameter that the data would determine no better than these (its predicted
+  // standard deviation, the ruler poses being estimated too) tells nothing about the robot, and estimating it only
+  // spreads noise into the others: it is kept at nominal like a structurally unidentifiable one. The defaults are
+  // the millimetre and milliradian of machining and assembly errors of a small industrial arm: set them to what is
+  // known of the robot at hand.
+  double plausible_length_deviation_m = 1e-3;
+  double plausible_angle_deviation_rad = 1e-3;
+  // Ruler placements: estimate the ruler's position as well as its orientation. The orientation is always unknown.
+  bool estimate_ruler_position = true;
+  // Robust loss on each measurement's whitened residual: "none", "huber" or "cauchy", with its scale in sigmas.
+  std::string robust_loss = "none";
+  double robust_loss_scale = 3.0;
+  // Ceres' trust-region strategy: "dogleg" or "levenberg_marquardt"; and its linear solver: "dense_schur" (the
+  // ruler poses eliminated first), "sparse_schur" (SuiteSparse) or "dense_qr" (everything in one block).
+  std::string trust_region = "dogleg";
+  std::string linear_solver = "dense_schur";
+  int max_iterations = 200;
+  double function_tolerance = 1e-9;
+  double parameter_tolerance = 1e-12;
+  double gradient_tolerance = 1e-14;
+  int num_threads = 1;
+  ObservabilityOptions observability;
+  // Called after every iteration with (iteration, cost); the tools print progress from it. May be empty.
+  std::function<void(int, double)> progress;
+
+  // Returns false and says why when a value is out of range.
+  bool IsValid(std::string* error) const;
+};
+
+struct ParameterEstimate {
+  std::string name;  // "d[3]"
+  ParameterUnit unit;
+  int index = -1;           // in the geometry vector
+  double nominal = 0.0;
+  double estimate = 0.0;    // the calibrated value (nominal where not identifiable)
+  double deviation = 0.0;   // estimate - nominal
+  double sigma = 0.0;       // standard deviation of the estimate; 0 where not identifiable
+  bool identifiable = false;
+};
+
+struct CalibrationResult {
+  bool success = false;
+  std::string message = "the solve was not run";
+  RobotModel calibrated;
+  // One per candidate (free) parameter, in geometry order.
+  std::vector<ParameterEstimate> parameters;
+  // Correlations among the identifiable parameters, in the order they appear in `parameters`.
+  Eigen::MatrixXd correlation;
+  // Observability of the candidate parameters once the nuisance parameters (ruler poses) are accounted for.
+  ObservabilityReport observability;
+  std::vector<RigidTransformParameters> ruler_poses;  // estimated, one per placement
+  // Parameters the data identify in principle but too poorly to use (predicted sigma above the plausible
+  // deviation), with that sigma: "alpha[5]: sigma 7.3e-03 rad".
+  std::vector<std::string> poorly_determined;
+  // Ruler coordinates no measurement sees, held at their first estimate ("placement 1 ('hole-1'): ruler roll about
+  // its length").
+  std::vector<std::string> fixed_nuisance;
+  int iterations = 0;
+  double initial_cost = 0.0;  // 1/2 sum of squared whitened residuals
+  double final_cost = 0.0;
+  int num_residuals = 0;
+  int num_estimated = 0;       // identifiable geometry parameters plus nuisance parameters (tangent-space sizes)
+  double variance_factor = 0.0;  // 2 final_cost / (num_residuals - num_estimated): about 1 when the noise model is right
+  // Whitened residuals (in sigmas) per measurement component, before and after, in campaign order (ruler
+  // observations x 3, then absolute observations x 3 or 6).
+  std::vector<double> residuals_before;
+  std::vector<double> residuals_after;
+};
+
+// Index into `parameters` of the named parameter, or -1.
+int FindEstimate(const CalibrationResult& result, const std::string& name);
+
+}  // namespace rmc

@@ -1,0 +1,53 @@
+// Simulated campaigns: what a real robot (nominal geometry plus deviations) would measure, with seeded noise.
+//
+// A ruler campaign follows the lab procedure (the paper's sections 2 and 4.3):
+//  1. the ruler lies at its true pose, the nominal placement moved by a placement error;
+//  2. the operator jogs the REAL robot until the camera is centred on graduation 0 at the standoff (the taught
+//     pose), and the controller stores those joint angles q_0;
+//  3. the controller believes the camera is at FK_nominal(q_0) and commands straight-line steps from there along
+//     the ruler's nominal direction, each turned into joint angles by the nominal inverse kinematics (branch
+//     continuity from q_0);
+//  4. the real robot reaches FK_actual(q_k + repeatability noise), and the measurement head reports the offset of
+//     ruler_model.h plus measurement noise.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "rmc/core/campaign.h"
+#include "rmc/core/robot_model.h"
+
+namespace rmc {
+
+struct SimulationOptions {
+  NoiseModel noise;
+  uint64_t seed = 1;
+  // Standard deviations of the true ruler pose about its nominal placement (per axis).
+  double placement_position_error_m = 0.002;
+  double placement_angle_error_rad = 0.002;
+  // The posture the operator starts teaching from: the taught pose is the IK solution nearest it.
+  JointVector teach_posture{};
+};
+
+struct SimulatedCampaign {
+  Campaign campaign;
+  std::vector<RigidTransformParameters> true_ruler_poses;  // one per placement
+};
+
+// Throws std::runtime_error naming the placement (and step) when a taught pose or a commanded step cannot be
+// reached within the joint limits.
+SimulatedCampaign SimulateRulerCampaign(const RobotModel& nominal, const RobotModel& actual,
+                                        const std::vector<RulerPlacement>& placements,
+                                        const SimulationOptions& options);
+
+// Configurations drawn uniformly within the joint limits.
+std::vector<JointVector> RandomConfigurations(const RobotModel& model, int count, uint64_t seed);
+
+// Absolute measurements of the tool at the given configurations (position, and orientation if asked), with the
+// noise model's absolute and repeatability noise.
+std::vector<AbsoluteObservation> SimulateAbsoluteCampaign(const RobotModel& actual,
+                                                          const std::vector<JointVector>& configurations,
+                                                          bool with_orientation, const NoiseModel& noise,
+                                                          uint64_t seed);
+
+}  // namespace rmc

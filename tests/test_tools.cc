@@ -1,0 +1,314 @@
+// The command-line tools end to end: rmc-sim simulates the A465 lab plan, rmc-solve identifies the robot from the
+// files it wrote, rmc-kin loads the calibrated robot file; and every kind of bad input gives exit code 2, a message
+// naming the file and line, and no output file. The programs are run as a user would run them (std::system), from
+// the build folder: the full build builds them before ctest runs.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "rmc/core/campaign_file.h"
+#include "rmc/core/parameters.h"
+#include "rmc/core/robot_file.h"
+
+namespace rmc {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const std::string kSourceDir = RMC_SOURCE_DIR;
+const std::string kToolsDir = std::string(RMC_BINARY_DIR) + "/tools";
+const std::string kLabPlan = kSourceDir + "/config/campaigns/a465_lab.yaml";
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+// Single quotes for the shell: every path goes through here.
+std::string Quote(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string ReadText(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void WriteText(const fs::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  ASSERT_TRUE(out.good()) << path;
+}
+
+class ToolsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const char* tool : {"rmc-sim", "rmc-solve", "rmc-kin"}) {
+      ASSERT_TRUE(fs::exists(kToolsDir + "/" + tool))
+          << kToolsDir << "/" << tool << " is missing: build the tools first (ninja, or ninja " << tool
+          << "); the full build builds them before ctest runs";
+    }
+    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           ("rmc-test-tools-" + std::to_string(::getpid()) + "-" + std::string(info->name()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    if (!HasFailure()) fs::remove_all(dir_, ignored);  // kept after a failure, to look at
+  }
+
+  // Runs tools/PROGRAM with the arguments (each quoted) in the temporary folder.
+  Outcome Run(const std::string& program, const std::vector<std::string>& arguments) const {
+    std::string command = "cd " + Quote(dir_.string()) + " && " + Quote(kToolsDir + "/" + program);
+    for (const std::string& argument : arguments) command += " " + Quote(argument);
+    const fs::path out = dir_ / ("." + program + ".stdout");
+    const fs::path err = dir_ / ("." + program + ".stderr");
+    command += " >" + Quote(out.string()) + " 2>" + Quote(err.string());
+    const int status = std::system(command.c_str());
+    Outcome outcome;
+    outcome.exit_code = status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    outcome.out = ReadText(out);
+    outcome.err = ReadText(err);
+    return outcome;
+  }
+
+  // rmc-sim of the A465 lab plan into campaign.csv, truth.csv and nominal.yaml.
+  void SimulateLabPlan() {
+    const Outcome sim = Run("rmc-sim", {kLabPlan, "--out", "campaign.csv", "--truth", "truth.csv", "--nominal-robot",
+                                        "nominal.yaml", "--json"});
+    ASSERT_EQ(sim.exit_code, 0) << sim.err;
+    const nlohmann::json summary = nlohmann::json::parse(sim.out);
+    EXPECT_EQ(summary["robot"], "crs_a465");
+    EXPECT_EQ(summary["placements"].size(), 3u);
+    // 3 placements of 1 reference image, 60 steps and 8 pivot turns.
+    EXPECT_EQ(summary["images"], 3 * 69);
+    EXPECT_EQ(summary["noise"]["offset_xy_m"], 10e-6);
+    EXPECT_EQ(summary["noise"]["joint_repeatability_rad"], 2.5e-5);
+    ASSERT_TRUE(fs::exists(dir_ / "campaign.csv"));
+    ASSERT_TRUE(fs::exists(dir_ / "truth.csv"));
+    ASSERT_TRUE(fs::exists(dir_ / "nominal.yaml"));
+  }
+
+  // A copy of the lab plan in the temporary folder, its robot path made absolute, with `from` replaced by `to`
+  // (which must occur); returns its path and the 1-based line of the replacement.
+  std::pair<std::string, int> LabPlanWith(const std::string& from, const std::string& to) const {
+    std::string text = ReadText(kLabPlan);
+    const std::string robot = "robot: ../robots/crs_a465.yaml";
+    text.replace(text.find(robot), robot.size(), "robot: " + kSourceDir + "/config/robots/crs_a465.yaml");
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at == std::string::npos) return {"", 0};
+    text.replace(at, from.size(), to);
+    const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+    const fs::path path = dir_ / "plan.yaml";
+    WriteText(path, text);
+    return {path.string(), line};
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ToolsTest, SimulatesAndSolvesTheLabPlanAgainstItsTruth) {
+  SimulateLabPlan();
+  const Outcome solve = Run("rmc-solve", {"campaign.csv", "--robot", "nominal.yaml", "--truth", "truth.csv", "--json",
+                                          "--out-robot", "calibrated.yaml"});
+  ASSERT_EQ(solve.exit_code, 0) << solve.err;
+  const nlohmann::json j = nlohmann::json::parse(solve.out);
+  ASSERT_TRUE(j["success"].get<bool>()) << j["message"];
+  EXPECT_EQ(j["robot"], "crs_a465");
+  EXPECT_EQ(j["method"], "ceres");
+  EXPECT_EQ(j["ruler_observations"], 207);
+
+  // Every identifiable parameter counts towards the rank, except those the solver judged too poorly determined.
+  const int rank = j["observability"]["rank"];
+  const int identifiable_count = j["identifiable_count"];
+  EXPECT_EQ(identifiable_count, rank - static_cast<int>(j["poorly_determined"].size()));
+  EXPECT_GE(identifiable_count, 15);
+  EXPECT_EQ(j["observability"]["columns"], 30);  // 24 DH values and the camera's six
+
+  // Against the truth: the noise alone explains each identified value's error (5 sigma), and what is not
+  // identified stays exactly at nominal.
+  const std::vector<double> truth_geometry = [&] {
+    const CampaignTruth truth = LoadTruthFile((dir_ / "truth.csv").string());
+    RobotModel actual = LoadRobotFile((dir_ / "nominal.yaml").string());
+    std::vector<double> g = PackGeometry(actual);
+    for (const Deviation& d : truth.deviations) {
+      g[static_cast<size_t>(FindGeometryIndex(actual, d.parameter))] += d.value;
+    }
+    return g;
+  }();
+  const RobotModel nominal = LoadRobotFile((dir_ / "nominal.yaml").string());
+  const std::vector<double> nominal_geometry = PackGeometry(nominal);
+  int identifiable = 0;
+  ASSERT_EQ(j["parameters"].size(), 30u);
+  for (const nlohmann::json& p : j["parameters"]) {
+    const std::string name = p["name"];
+    const int index = FindGeometryIndex(nominal, name);
+    EXPECT_DOUBLE_EQ(p["true_deviation"].get<double>(), truth_geometry[index] - nominal_geometry[index]) << name;
+    if (p["identifiable"].get<bool>()) {
+      ++identifiable;
+      const double sigma = p["sigma"];
+      ASSERT_GT(sigma, 0.0) << name;
+      ASSERT_TRUE(p["error"].is_number()) << name;
+      const double error = p["error"];
+      EXPECT_LT(std::abs(error), 5.0 * sigma) << name << ": error " << error << ", sigma " << sigma;
+      EXPECT_DOUBLE_EQ(p["deviation"].get<double>() - p["noise_free_deviation"].get<double>(), error) << name;
+    } else {
+      EXPECT_EQ(p["deviation"].get<double>(), 0.0) << name;
+      EXPECT_EQ(p["sigma"].get<double>(), 0.0) << name;
+    }
+  }
+  EXPECT_EQ(identifiable, identifiable_count);
+  // Every structurally unidentifiable parameter is named in some null direction.
+  EXPECT_EQ(j["observability"]["unidentifiable"].size(), static_cast<size_t>(30 - rank));
+
+  // The validation figures, against the stated repeatability.
+  ASSERT_TRUE(j["validation"].is_object());
+  EXPECT_EQ(j["validation"]["configurations"], 1000);
+  EXPECT_GT(j["validation"]["nominal"]["rms_m"].get<double>(), 0.0);
+  EXPECT_GE(j["validation"]["nominal"]["max_m"].get<double>(), j["validation"]["nominal"]["rms_m"].get<double>());
+  EXPECT_GT(j["validation"]["calibrated"]["rms_m"].get<double>(), 0.0);
+  EXPECT_EQ(j["validation"]["repeatability_m"], 5e-5);
+
+  // The calibrated robot file: what the JSON says, bit for bit, and usable by rmc-kin.
+  EXPECT_EQ(j["out_robot"], "calibrated.yaml");
+  const RobotModel calibrated = LoadRobotFile((dir_ / "calibrated.yaml").string());
+  const std::vector<double> calibrated_geometry = PackGeometry(calibrated);
+  for (const nlohmann::json& p : j["parameters"]) {
+    const int index = FindGeometryIndex(calibrated, p["name"].get<std::string>());
+    EXPECT_EQ(calibrated_geometry[index], p["estimate"].get<double>()) << p["name"];
+  }
+  const Outcome fk = Run("rmc-kin", {"fk", "--robot", "calibrated.yaml", "0", "0", "0", "0", "0", "0"});
+  EXPECT_EQ(fk.exit_code, 0) << fk.err;
+  EXPECT_THAT(fk.out, HasSubstr("crs_a465"));
+}
+
+TEST_F(ToolsTest, HumanReportIsLabelledAndProgressGoesToStderr) {
+  SimulateLabPlan();
+  const Outcome solve = Run("rmc-solve", {"campaign.csv", "--robot", "nominal.yaml", "--truth", "truth.csv",
+                                          "--validate", "50", "--progress"});
+  ASSERT_EQ(solve.exit_code, 0) << solve.err;
+  for (const char* text : {"parameter", "nominal", "deviation", "sigma", "true dev", "error", " um ", " urad ",
+                           "tool.x", "Observability", "rank", "condition number", "O1", "O5", "not identifiable",
+                           "d[2] - d[3]", "Validation", "50 random configurations", "RMS [um]", "repeatability"}) {
+    EXPECT_THAT(solve.out, HasSubstr(text));
+  }
+  EXPECT_THAT(solve.err, HasSubstr("iteration"));
+  EXPECT_THAT(solve.err, HasSubstr("cost"));
+  EXPECT_THAT(solve.out, ::testing::Not(HasSubstr("iteration   0")));
+}
+
+TEST_F(ToolsTest, TruncatedCampaignIsBadInputAndWritesNothing) {
+  SimulateLabPlan();
+  const std::string text = ReadText(dir_ / "campaign.csv");
+  // A recording that stopped: the end line and half of the last row are missing.
+  const std::size_t end = text.rfind("\nend,");
+  ASSERT_NE(end, std::string::npos);
+  const std::size_t last_row = text.rfind('\n', end - 1);
+  WriteText(dir_ / "cut.csv", text.substr(0, last_row + 1 + (end - last_row) / 2));
+  const Outcome solve =
+      Run("rmc-solve", {"cut.csv", "--robot", "nominal.yaml", "--out-robot", "calibrated.yaml"});
+  EXPECT_EQ(solve.exit_code, 2) << solve.err;
+  EXPECT_THAT(solve.err, HasSubstr("cut.csv:"));
+  EXPECT_THAT(solve.err, HasSubstr("truncated"));
+  EXPECT_TRUE(solve.out.empty()) << solve.out;
+  EXPECT_FALSE(fs::exists(dir_ / "calibrated.yaml"));
+
+  // Complete lines, but no end line.
+  WriteText(dir_ / "cut.csv", text.substr(0, end + 1));
+  const Outcome no_end = Run("rmc-solve", {"cut.csv", "--robot", "nominal.yaml", "--out-robot", "calibrated.yaml"});
+  EXPECT_EQ(no_end.exit_code, 2) << no_end.err;
+  EXPECT_THAT(no_end.err, HasSubstr("cut.csv:"));
+  EXPECT_THAT(no_end.err, HasSubstr("truncated"));
+  EXPECT_FALSE(fs::exists(dir_ / "calibrated.yaml"));
+}
+
+TEST_F(ToolsTest, PlanWithANanIsBadInputNamingItsLine) {
+  const auto [plan, line] = LabPlanWith("standoff_m: 0.050", "standoff_m: .nan");
+  ASSERT_FALSE(plan.empty());
+  const Outcome sim = Run("rmc-sim", {plan, "--out", "campaign.csv", "--truth", "truth.csv"});
+  EXPECT_EQ(sim.exit_code, 2) << sim.err;
+  EXPECT_THAT(sim.err, HasSubstr(plan + ":" + std::to_string(line) + ": placements[1].standoff_m: must be a finite"));
+  EXPECT_FALSE(fs::exists(dir_ / "campaign.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "truth.csv"));
+}
+
+TEST_F(ToolsTest, PlanErrorsNameTheirLine) {
+  struct Case {
+    std::string from, to, message;
+  };
+  const std::vector<Case> cases = {
+      {"steps: 60", "steps: 60.5", "placements[1].steps: must be a whole number"},
+      {"yaw_rad: -0.6", "yaw: -0.6", "placements[2].yaw: the key must name the unit: yaw_deg, yaw_rad"},
+      {"pivot_step: 30", "pivot_step: 61", "placements[1].pivot_step: must lie in 0 .. 60"},
+      {"offset_z_m: 10e-6", "offset_z_m: -1e-6", "noise.offset_z_m: must not be negative"},
+      {"seed: 3}", "seed: 3, spread: 2}", "deviations.random.spread: unknown key"},
+      {"name: hole-3", "name: hole-1", "placements[3].name: 'hole-1' names an earlier placement too"},
+  };
+  for (const Case& c : cases) {
+    const auto [plan, line] = LabPlanWith(c.from, c.to);
+    const Outcome sim = Run("rmc-sim", {plan, "--out", "campaign.csv", "--truth", "truth.csv"});
+    EXPECT_EQ(sim.exit_code, 2) << c.to << ": " << sim.err;
+    EXPECT_THAT(sim.err, HasSubstr(plan + ":" + std::to_string(line) + ": " + c.message)) << c.to;
+    EXPECT_FALSE(fs::exists(dir_ / "campaign.csv"));
+  }
+}
+
+TEST_F(ToolsTest, UnreachablePlacementFailsWithTheSimulatorsMessage) {
+  const auto [plan, line] = LabPlanWith("x_mm: 6.49", "x_mm: 2000");
+  (void)line;
+  const Outcome sim = Run("rmc-sim", {plan, "--out", "campaign.csv", "--truth", "truth.csv"});
+  EXPECT_EQ(sim.exit_code, 1) << sim.err;
+  EXPECT_THAT(sim.err, HasSubstr("placement 2 ('hole-2')"));
+  EXPECT_THAT(sim.err, HasSubstr("cannot be reached"));
+  EXPECT_FALSE(fs::exists(dir_ / "campaign.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "truth.csv"));
+}
+
+TEST_F(ToolsTest, SolveRefusesMismatchedOrUnknownInput) {
+  SimulateLabPlan();
+  const std::string puma = kSourceDir + "/config/robots/puma560.yaml";
+  const Outcome other_robot = Run("rmc-solve", {"campaign.csv", "--robot", puma, "--out-robot", "calibrated.yaml"});
+  EXPECT_EQ(other_robot.exit_code, 2);
+  EXPECT_THAT(other_robot.err, HasSubstr("'crs_a465'"));
+  EXPECT_THAT(other_robot.err, HasSubstr("'puma560'"));
+  const Outcome method = Run("rmc-solve", {"campaign.csv", "--robot", "nominal.yaml", "--method", "magic"});
+  EXPECT_EQ(method.exit_code, 2);
+  EXPECT_THAT(method.err, HasSubstr("--method"));
+  const Outcome validate = Run("rmc-solve", {"campaign.csv", "--robot", "nominal.yaml", "--validate", "10"});
+  EXPECT_EQ(validate.exit_code, 2);  // --validate needs --truth
+  const Outcome missing = Run("rmc-solve", {"nothing.csv", "--robot", "nominal.yaml"});
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_THAT(missing.err, HasSubstr("nothing.csv:"));
+  // The truth file where the campaign belongs: the format line says so.
+  const Outcome swapped = Run("rmc-solve", {"truth.csv", "--robot", "nominal.yaml"});
+  EXPECT_EQ(swapped.exit_code, 2);
+  EXPECT_THAT(swapped.err, HasSubstr("truth.csv:"));
+  EXPECT_FALSE(fs::exists(dir_ / "calibrated.yaml"));
+  const Outcome same = Run("rmc-sim", {kLabPlan, "--out", "x.csv", "--truth", "./x.csv"});
+  EXPECT_EQ(same.exit_code, 2);
+  EXPECT_THAT(same.err, HasSubstr("same file"));
+}
+
+}  // namespace
+}  // namespace rmc

@@ -1,0 +1,618 @@
+// rmc-solve: identifies a robot's geometry from a campaign file (docs/formats.md) and reports the paper-style table
+// of deviations, what the data can and cannot identify, and, given the truth of a simulated campaign, how close the
+// result is and how accurate the calibrated robot is.
+// Exit codes: 0 done, 1 failure (the solve did not succeed, a file that cannot be written), 2 bad input.
+// Output: docs/cli.md.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "rmc/core/calibration.h"
+#include "rmc/core/campaign_file.h"
+#include "rmc/core/ceres_calibration.h"
+#include "rmc/core/deviations.h"
+#include "rmc/core/forward_kinematics.h"
+#include "rmc/core/observability.h"
+#include "rmc/core/parameters.h"
+#include "rmc/core/rigid_transform.h"
+#include "rmc/core/robot_file.h"
+#include "rmc/core/ruler_model.h"
+#include "rmc/core/validation.h"
+#ifdef RMC_HAVE_SVD_CALIBRATION
+#include "rmc/core/svd_calibration.h"
+#endif
+
+namespace rmc {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kExitFailure = 1;
+constexpr int kExitBadInput = 2;
+
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Options {
+  std::string campaign_path;
+  std::string robot_path;
+  std::string truth_path;  // optional
+  std::string method = "ceres";
+  std::string out_robot_path;  // optional
+  int validate = 1000;
+  bool json = false;
+  bool progress = false;
+};
+
+bool SvdAvailable() {
+#ifdef RMC_HAVE_SVD_CALIBRATION
+  return true;
+#else
+  return false;
+#endif
+}
+
+// What rmc-solve read, checked against each other.
+struct Inputs {
+  Campaign campaign;
+  RobotModel nominal;
+  std::optional<CampaignTruth> truth;
+  std::optional<RobotModel> actual;  // nominal + the truth's deviations
+};
+
+// One row of the parameter table, with the truth when there is one.
+struct Row {
+  const ParameterEstimate* estimate;
+  bool has_truth = false;
+  double true_deviation = 0.0;  // actual - nominal
+  // What the data can identify of the truth: the deviation the same solve finds from noise-free measurements at the
+  // campaign's joint angles (the true robot, the true ruler poses). It differs from the true deviation where a
+  // parameter absorbs others the data cannot tell from it (d[2] takes d[2] + d[3] when d[3] is held at nominal);
+  // 0 for a parameter held at nominal.
+  bool has_noise_free = false;
+  double noise_free_deviation = 0.0;
+  double error = 0.0;  // deviation - noise_free_deviation: the effect of the measurement noise, to compare with sigma
+};
+
+// Everything printed besides the solver's result.
+struct Report {
+  std::vector<Row> rows;
+  std::string noise_free_problem;  // why there is no noise-free comparison, when there is a truth but none
+  std::optional<ValidationReport> validation;
+};
+
+void CheckMethod(const Options& options) {
+  if (options.method == "ceres") return;
+  if (options.method == "svd") {
+    if (SvdAvailable()) return;
+    throw BadInput("--method svd: the truncated-SVD solver is not part of this build (no "
+                   "core/src/svd_calibration.cc when it was configured); use --method ceres");
+  }
+  throw BadInput("--method: '" + options.method + "' is not a method; use ceres" +
+                 (SvdAvailable() ? " or svd" : ""));
+}
+
+// A calibrated robot file that cannot be written is better found before a long solve than after it.
+void CheckOutputFolder(const std::string& path) {
+  if (path.empty()) return;
+  std::filesystem::path folder = std::filesystem::path(path).parent_path();
+  if (folder.empty()) folder = ".";
+  std::error_code error;
+  if (!std::filesystem::is_directory(folder, error)) {
+    throw BadInput("--out-robot " + path + ": the folder '" + folder.string() + "' does not exist");
+  }
+  if (std::filesystem::is_directory(path, error)) throw BadInput("--out-robot " + path + ": is a folder");
+}
+
+Inputs LoadInputs(const Options& options) {
+  Inputs in;
+  try {
+    in.campaign = LoadCampaignFile(options.campaign_path);
+  } catch (const CampaignFileError& e) {
+    throw BadInput(e.what());
+  }
+  try {
+    in.nominal = LoadRobotFile(options.robot_path);
+  } catch (const RobotFileError& e) {
+    throw BadInput(e.what());
+  }
+  if (in.campaign.robot_name != in.nominal.name) {
+    throw BadInput(options.campaign_path + ": the campaign is of robot '" + in.campaign.robot_name +
+                   "', but the robot file " + options.robot_path + " is robot '" + in.nominal.name + "'");
+  }
+  if (options.truth_path.empty()) return in;
+  try {
+    in.truth = LoadTruthFile(options.truth_path);
+  } catch (const CampaignFileError& e) {
+    throw BadInput(e.what());
+  }
+  if (in.truth->robot_name != in.nominal.name) {
+    throw BadInput(options.truth_path + ": the truth is of robot '" + in.truth->robot_name + "', but the robot file " +
+                   options.robot_path + " is robot '" + in.nominal.name + "'");
+  }
+  if (in.truth->ruler_poses.size() != in.campaign.placements.size()) {
+    throw BadInput(options.truth_path + ": " + std::to_string(in.truth->ruler_poses.size()) +
+                   " ruler poses, but the campaign " + options.campaign_path + " has " +
+                   std::to_string(in.campaign.placements.size()) + " placements: the truth of another campaign?");
+  }
+  try {
+    in.actual = ApplyDeviations(in.nominal, in.truth->deviations);
+  } catch (const std::invalid_argument& e) {
+    throw BadInput(options.truth_path + ": " + e.what());
+  }
+  return in;
+}
+
+CalibrationResult Solve(const Options& options, const Inputs& in) {
+  if (options.method == "svd") {
+#ifdef RMC_HAVE_SVD_CALIBRATION
+    if (options.progress) std::fprintf(stderr, "rmc-solve: --method svd reports no progress\n");
+    return CalibrateWithTruncatedSvd(in.nominal, in.campaign);
+#endif
+  }
+  CalibrationOptions calibration;
+  if (options.progress) {
+    calibration.progress = [](int iteration, double cost) {
+      std::fprintf(stderr, "rmc-solve: iteration %3d  cost %.6e\n", iteration, cost);
+    };
+  }
+  return CalibrateWithCeres(in.nominal, in.campaign, calibration);
+}
+
+// The campaign as a noise-free robot would have measured it: the true robot at exactly the commanded joint angles,
+// the rulers at their true poses, the measurement model of ruler_model.h. nullopt when a camera does not look at
+// its ruler (a truth file that is not this campaign's).
+std::optional<Campaign> NoiseFreeCampaign(const Campaign& campaign, const RobotModel& actual,
+                                          const CampaignTruth& truth) {
+  Campaign out = campaign;
+  const Kinematics fk(actual);
+  std::vector<Frame<double>> rulers;
+  for (const RigidTransformParameters& pose : truth.ruler_poses) rulers.push_back(FrameOf(pose));
+  for (RulerObservation& o : out.ruler) {
+    if (o.placement < 0 || o.placement >= static_cast<int>(rulers.size())) return std::nullopt;
+    const double pitch = out.placements[static_cast<size_t>(o.placement)].pitch_m;
+    Vec3<double> offset;
+    if (!RulerOffset(fk.Tool(o.q.data()), rulers[static_cast<size_t>(o.placement)], o.graduation * pitch, &offset)) {
+      return std::nullopt;
+    }
+    o.offset_m = {offset.x(), offset.y(), offset.z()};
+  }
+  for (AbsoluteObservation& o : out.absolute) {
+    const Frame<double> X = fk.Tool(o.q.data());
+    o.position_m = {X.p.x(), X.p.y(), X.p.z()};
+    if (o.has_orientation) {
+      const Vec3<double> rpy = RollPitchYaw(X.R);
+      o.rpy_rad = {rpy.x(), rpy.y(), rpy.z()};
+    }
+  }
+  return out;
+}
+
+// The same solve of the noise-free campaign, with exactly the parameters the real solve identified free.
+std::optional<CalibrationResult> NoiseFreeSolve(const Options& options, const Inputs& in,
+                                                const CalibrationResult& result) {
+  const std::optional<Campaign> campaign = NoiseFreeCampaign(in.campaign, *in.actual, *in.truth);
+  if (!campaign) return std::nullopt;
+  std::vector<std::string> free;
+  for (const ParameterEstimate& p : result.parameters)
+    if (p.identifiable) free.push_back(p.name);
+  CalibrationResult noise_free;
+  if (options.method == "svd") {
+#ifdef RMC_HAVE_SVD_CALIBRATION
+    SvdCalibrationOptions svd;
+    svd.free_parameters = free;
+    noise_free = CalibrateWithTruncatedSvd(in.nominal, *campaign, svd);
+#endif
+  } else {
+    CalibrationOptions calibration;
+    calibration.free_parameters = free;
+    calibration.fix_unidentifiable = false;  // the subset is the real solve's; no second choice of it
+    noise_free = CalibrateWithCeres(in.nominal, *campaign, calibration);
+  }
+  if (!noise_free.success) return std::nullopt;
+  return noise_free;
+}
+
+std::vector<Row> MakeRows(const Options& options, const Inputs& in, const CalibrationResult& result,
+                          std::string* noise_free_problem) {
+  std::vector<Row> rows;
+  for (const ParameterEstimate& p : result.parameters) rows.push_back({&p});
+  if (!in.actual) return rows;
+  const std::vector<double> actual = PackGeometry(*in.actual);
+  const std::vector<double> nominal = PackGeometry(in.nominal);
+  for (Row& row : rows) {
+    row.has_truth = true;
+    const size_t index = static_cast<size_t>(row.estimate->index);
+    row.true_deviation = actual[index] - nominal[index];
+  }
+  const std::optional<CalibrationResult> noise_free = NoiseFreeSolve(options, in, result);
+  if (!noise_free) {
+    *noise_free_problem = "the noise-free solve of the truth did not succeed (is the truth file this campaign's?)";
+    return rows;
+  }
+  for (Row& row : rows) {
+    const int k = FindEstimate(*noise_free, row.estimate->name);
+    row.has_noise_free = k >= 0;
+    row.noise_free_deviation = k >= 0 ? noise_free->parameters[static_cast<size_t>(k)].deviation : 0.0;
+    row.error = row.estimate->deviation - row.noise_free_deviation;
+  }
+  return rows;
+}
+
+std::string ColumnName(const CalibrationResult& result, int column) {
+  if (column >= 0 && column < static_cast<int>(result.parameters.size())) return result.parameters[column].name;
+  return "column " + std::to_string(column);
+}
+
+// "yes", "no", or "poor": identifiable in principle, but too poorly determined by the data to be estimated.
+const char* Identifiability(const CalibrationResult& result, const Row& row) {
+  if (row.estimate->identifiable) return "yes";
+  const int column = static_cast<int>(row.estimate - result.parameters.data());
+  const std::vector<int>& structural = result.observability.identifiable_columns;
+  return std::find(structural.begin(), structural.end(), column) != structural.end() ? "poor" : "no";
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// JSON (SI units).
+
+nlohmann::json Finite(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr); }
+
+nlohmann::json ObservabilityJson(const CalibrationResult& result) {
+  const ObservabilityReport& o = result.observability;
+  nlohmann::json j;
+  j["rows"] = o.rows;
+  j["columns"] = o.columns;
+  j["rank"] = o.rank;
+  j["pivot_rank"] = o.pivot_rank;
+  j["condition_number"] = Finite(o.condition_number);
+  j["o1"] = o.o1;
+  j["o2"] = o.o2;
+  j["o3"] = o.o3;
+  j["o4"] = o.o4;
+  j["o5"] = o.o5;
+  j["cutoff"] = o.cutoff;
+  const Eigen::VectorXd& s = o.singular_values;
+  j["singular_values"] = std::vector<double>(s.data(), s.data() + s.size());
+  j["unidentifiable"] = nlohmann::json::array();
+  for (const NullDirection& d : o.unidentifiable) {
+    nlohmann::json direction;
+    direction["name"] = d.name;
+    direction["scaled_singular_value"] = d.scaled_singular_value;
+    direction["components"] = nlohmann::json::array();
+    for (const auto& [column, coefficient] : d.components) {
+      direction["components"].push_back({{"parameter", ColumnName(result, column)}, {"coefficient", coefficient}});
+    }
+    j["unidentifiable"].push_back(direction);
+  }
+  j["regroupings"] = nlohmann::json::array();
+  for (const Regrouping& r : o.regroupings) {
+    nlohmann::json absorbed = nlohmann::json::array();
+    for (const auto& [column, coefficient] : r.absorbed_into) {
+      absorbed.push_back({{"parameter", ColumnName(result, column)}, {"coefficient", coefficient}});
+    }
+    j["regroupings"].push_back({{"parameter", ColumnName(result, r.column)}, {"absorbed_into", absorbed}});
+  }
+  return j;
+}
+
+nlohmann::json ResultJson(const Options& options, const Inputs& in, const CalibrationResult& result,
+                          const Report& report) {
+  const std::vector<Row>& rows = report.rows;
+  const std::optional<ValidationReport>& validation = report.validation;
+  nlohmann::json j;
+  j["robot"] = in.nominal.name;
+  j["campaign"] = options.campaign_path;
+  j["robot_file"] = options.robot_path;
+  j["truth_file"] = options.truth_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.truth_path);
+  j["method"] = options.method;
+  j["success"] = result.success;
+  j["message"] = result.message;
+  j["placements"] = in.campaign.placements.size();
+  j["ruler_observations"] = in.campaign.ruler.size();
+  j["absolute_observations"] = in.campaign.absolute.size();
+  j["iterations"] = result.iterations;
+  j["initial_cost"] = result.initial_cost;
+  j["final_cost"] = result.final_cost;
+  j["num_residuals"] = result.num_residuals;
+  j["num_estimated"] = result.num_estimated;
+  j["variance_factor"] = result.variance_factor;
+  int identifiable = 0;
+  j["parameters"] = nlohmann::json::array();
+  for (const Row& row : rows) {
+    const ParameterEstimate& p = *row.estimate;
+    identifiable += p.identifiable ? 1 : 0;
+    nlohmann::json jp = {{"name", p.name},           {"unit", UnitSymbol(p.unit)}, {"nominal", p.nominal},
+                         {"estimate", p.estimate},   {"deviation", p.deviation},   {"sigma", p.sigma},
+                         {"identifiable", p.identifiable},
+                         {"poorly_determined", std::string(Identifiability(result, row)) == "poor"}};
+    if (row.has_truth) {
+      jp["true_deviation"] = row.true_deviation;
+      jp["noise_free_deviation"] =
+          row.has_noise_free ? nlohmann::json(row.noise_free_deviation) : nlohmann::json(nullptr);
+      jp["error"] = row.has_noise_free ? nlohmann::json(row.error) : nlohmann::json(nullptr);
+    }
+    j["parameters"].push_back(jp);
+  }
+  j["identifiable_count"] = identifiable;
+  std::vector<std::string> identified;
+  for (const Row& row : rows)
+    if (row.estimate->identifiable) identified.push_back(row.estimate->name);
+  nlohmann::json correlation;
+  correlation["parameters"] = identified;
+  correlation["matrix"] = nlohmann::json::array();
+  for (Eigen::Index r = 0; r < result.correlation.rows(); ++r) {
+    std::vector<double> line(static_cast<size_t>(result.correlation.cols()));
+    for (Eigen::Index c = 0; c < result.correlation.cols(); ++c) {
+      line[static_cast<size_t>(c)] = result.correlation(r, c);
+    }
+    correlation["matrix"].push_back(line);
+  }
+  j["correlation"] = correlation;
+  j["observability"] = ObservabilityJson(result);
+  j["poorly_determined"] = result.poorly_determined;
+  j["fixed_nuisance"] = result.fixed_nuisance;
+  j["noise_free_problem"] =
+      report.noise_free_problem.empty() ? nlohmann::json(nullptr) : nlohmann::json(report.noise_free_problem);
+  auto pose_json = [](const RigidTransformParameters& t) {
+    return nlohmann::json{{"x_m", t.x},          {"y_m", t.y},           {"z_m", t.z},
+                          {"roll_rad", t.roll}, {"pitch_rad", t.pitch}, {"yaw_rad", t.yaw}};
+  };
+  j["ruler_poses"] = nlohmann::json::array();
+  for (size_t p = 0; p < result.ruler_poses.size(); ++p) {
+    nlohmann::json pose = pose_json(result.ruler_poses[p]);
+    pose["placement"] = p + 1;
+    pose["name"] = p < in.campaign.placements.size() ? in.campaign.placements[p].name : "";
+    pose["true"] = in.truth && p < in.truth->ruler_poses.size() ? pose_json(in.truth->ruler_poses[p]) : nullptr;
+    j["ruler_poses"].push_back(pose);
+  }
+  if (validation) {
+    const ValidationReport& v = *validation;
+    j["validation"] = {{"configurations", v.configurations},
+                       {"alignment", "one_reference_point"},
+                       {"nominal", {{"rms_m", v.nominal.rms_m}, {"max_m", v.nominal.max_m}}},
+                       {"calibrated", {{"rms_m", v.calibrated.rms_m}, {"max_m", v.calibrated.max_m}}},
+                       {"repeatability_m", v.repeatability_m}};
+  } else {
+    j["validation"] = nullptr;
+  }
+  j["out_robot"] = options.out_robot_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.out_robot_path);
+  return j;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The human report: nominal values in mm and deg, deviations in um and urad.
+
+bool IsLength(const ParameterEstimate& p) { return p.unit == ParameterUnit::kMetre; }
+double Micro(double value) { return value * 1e6; }
+
+std::string NominalText(const ParameterEstimate& p) {
+  char buffer[64];
+  if (IsLength(p)) {
+    std::snprintf(buffer, sizeof buffer, "%.4f mm", p.nominal * 1e3);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "%.4f deg", p.nominal * 180.0 / kPi);
+  }
+  return buffer;
+}
+
+void PrintParameters(const CalibrationResult& result, const Report& report) {
+  const bool truth = !report.rows.empty() && report.rows.front().has_truth;
+  std::printf("Parameters: nominal in mm or deg; deviation, sigma%s in um (lengths) or urad (angles)\n",
+              truth ? ", truth and error" : "");
+  std::printf("  %-10s %14s  %-4s %10s %9s  %-5s", "parameter", "nominal", "unit", "deviation", "sigma", "ident");
+  if (truth) std::printf(" %10s %10s %9s %7s", "true dev", "noise-free", "error", "err/sig");
+  std::printf("\n");
+  for (const Row& row : report.rows) {
+    const ParameterEstimate& p = *row.estimate;
+    std::printf("  %-10s %14s  %-4s %10.3f ", p.name.c_str(), NominalText(p).c_str(), IsLength(p) ? "um" : "urad",
+                Micro(p.deviation));
+    if (p.identifiable) {
+      std::printf("%9.3f", Micro(p.sigma));
+    } else {
+      std::printf("%9s", "-");
+    }
+    std::printf("  %-5s", Identifiability(result, row));
+    if (truth) {
+      std::printf(" %10.3f", Micro(row.true_deviation));
+      if (p.identifiable && row.has_noise_free) {
+        std::printf(" %10.3f %9.3f", Micro(row.noise_free_deviation), Micro(row.error));
+        if (p.sigma > 0.0) {
+          std::printf(" %7.2f", row.error / p.sigma);
+        } else {
+          std::printf(" %7s", "-");
+        }
+      } else {
+        std::printf(" %10s %9s %7s", "-", "-", "-");
+      }
+    }
+    std::printf("\n");
+  }
+  std::printf("  ident: yes identified; no: not identifiable (see below), held at nominal; poor: identifiable in\n"
+              "  principle but too poorly determined by these data (sigma above the plausible deviation), held at\n"
+              "  nominal.\n");
+  if (truth) {
+    std::printf("  noise-free: the deviation this solve finds from the same campaign measured without noise (true\n"
+                "  robot, true ruler poses): what the data can identify of the truth, which differs from the true\n"
+                "  deviation where a parameter absorbs those held at nominal. error = deviation - noise-free.\n");
+    if (!report.noise_free_problem.empty()) {
+      std::printf("  (no noise-free column: %s)\n", report.noise_free_problem.c_str());
+    }
+  }
+}
+
+void PrintObservability(const CalibrationResult& result) {
+  const ObservabilityReport& o = result.observability;
+  std::printf("\nObservability (ruler poses projected out): %d candidate parameters, rank %d (QR pivot rank %d)\n",
+              o.columns, o.rank, o.pivot_rank);
+  std::printf("  condition number %.4g; O1 %.4g  O2 %.4g  O3 %.4g  O4 %.4g  O5 %.4g\n", o.condition_number, o.o1,
+              o.o2, o.o3, o.o4, o.o5);
+  if (o.unidentifiable.empty()) {
+    std::printf("  every candidate parameter is identifiable\n");
+  } else {
+    std::printf("  not identifiable, %zu direction(s) the data cannot see (left at nominal):\n",
+                o.unidentifiable.size());
+    for (const NullDirection& d : o.unidentifiable) std::printf("    %s\n", d.name.c_str());
+  }
+  if (!result.poorly_determined.empty()) {
+    std::printf("  identifiable in principle but too poorly determined (held at nominal; predicted sigma):\n");
+    for (const std::string& text : result.poorly_determined) std::printf("    %s\n", text.c_str());
+  }
+  if (result.fixed_nuisance.empty()) {
+    std::printf("  fixed ruler coordinates: none\n");
+  } else {
+    std::printf("  fixed ruler coordinates (no measurement sees them; held at their first estimate):\n");
+    for (const std::string& name : result.fixed_nuisance) std::printf("    %s\n", name.c_str());
+  }
+}
+
+void PrintRulerPoses(const Inputs& in, const CalibrationResult& result) {
+  if (result.ruler_poses.empty()) return;
+  const bool truth = in.truth.has_value();
+  std::printf("\nRuler poses, estimated%s: position [mm], roll/pitch/yaw [mrad]\n",
+              truth ? " (and estimated - true)" : "");
+  for (size_t p = 0; p < result.ruler_poses.size(); ++p) {
+    const RigidTransformParameters& t = result.ruler_poses[p];
+    const std::string name = p < in.campaign.placements.size() ? in.campaign.placements[p].name : "";
+    std::printf("  %2zu %-14s %9.3f %9.3f %9.3f  %9.3f %9.3f %9.3f\n", p + 1, name.c_str(), t.x * 1e3, t.y * 1e3,
+                t.z * 1e3, t.roll * 1e3, t.pitch * 1e3, t.yaw * 1e3);
+    if (truth && p < in.truth->ruler_poses.size()) {
+      const RigidTransformParameters& u = in.truth->ruler_poses[p];
+      std::printf("  %2s %-14s %9.3f %9.3f %9.3f  %9.3f %9.3f %9.3f\n", "", "  - true", (t.x - u.x) * 1e3,
+                  (t.y - u.y) * 1e3, (t.z - u.z) * 1e3, (t.roll - u.roll) * 1e3, (t.pitch - u.pitch) * 1e3,
+                  (t.yaw - u.yaw) * 1e3);
+    }
+  }
+}
+
+void PrintValidation(const ValidationReport& v) {
+  std::printf("\nValidation: tool position error at %d random configurations within the joint limits\n"
+              "(each model first taught one reference point, the middle of the joint ranges)\n",
+              v.configurations);
+  std::printf("  %-12s %10s %10s\n", "model", "RMS [um]", "max [um]");
+  std::printf("  %-12s %10.2f %10.2f\n", "nominal", Micro(v.nominal.rms_m), Micro(v.nominal.max_m));
+  std::printf("  %-12s %10.2f %10.2f\n", "calibrated", Micro(v.calibrated.rms_m), Micro(v.calibrated.max_m));
+  std::printf("  stated repeatability: +-%.2f um\n", Micro(v.repeatability_m));
+}
+
+void PrintReport(const Options& options, const Inputs& in, const CalibrationResult& result, const Report& report) {
+  const int identifiable = static_cast<int>(std::count_if(report.rows.begin(), report.rows.end(),
+                                                          [](const Row& r) { return r.estimate->identifiable; }));
+  std::printf("campaign %s: robot %s, %zu placements, %zu ruler images, %zu absolute measurements\n",
+              options.campaign_path.c_str(), in.nominal.name.c_str(), in.campaign.placements.size(),
+              in.campaign.ruler.size(), in.campaign.absolute.size());
+  std::printf("method %s: %s after %d iterations; cost %.6g -> %.6g (%d residuals, %d unknowns, variance factor "
+              "%.3f)\n",
+              options.method.c_str(), result.message.c_str(), result.iterations, result.initial_cost,
+              result.final_cost, result.num_residuals, result.num_estimated, result.variance_factor);
+  std::printf("identified %d of %zu parameters\n\n", identifiable, report.rows.size());
+  PrintParameters(result, report);
+  PrintObservability(result);
+  PrintRulerPoses(in, result);
+  if (report.validation) PrintValidation(*report.validation);
+  if (!options.out_robot_path.empty()) {
+    std::printf("\nwrote the calibrated robot to %s\n", options.out_robot_path.c_str());
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+
+void SaveCalibrated(const Options& options, const CalibrationResult& result) {
+  RobotModel calibrated = result.calibrated;
+  int identifiable = 0;
+  for (const ParameterEstimate& p : result.parameters) identifiable += p.identifiable ? 1 : 0;
+  calibrated.sources["calibration"] = "rmc-solve --method " + options.method + " from the campaign " +
+                                      options.campaign_path + " and the nominal robot " + options.robot_path + ": " +
+                                      std::to_string(identifiable) + " of " +
+                                      std::to_string(result.parameters.size()) + " parameters identified.";
+  SaveRobotFile(calibrated, options.out_robot_path);
+}
+
+int Run(const Options& options) {
+  CheckMethod(options);
+  CheckOutputFolder(options.out_robot_path);
+  const Inputs in = LoadInputs(options);
+  const CalibrationResult result = Solve(options, in);
+  if (!result.success) {
+    std::cerr << "rmc-solve: " << options.campaign_path << ": the solve did not succeed: " << result.message << "\n";
+    if (options.json) {
+      nlohmann::json j = {{"robot", in.nominal.name}, {"campaign", options.campaign_path},
+                          {"method", options.method}, {"success", false},
+                          {"message", result.message}};
+      std::cout << j.dump(2) << "\n";
+    }
+    return kExitFailure;
+  }
+  Report report;
+  report.rows = MakeRows(options, in, result, &report.noise_free_problem);
+  if (in.actual && options.validate > 0) {
+    ValidationOptions validation_options;
+    validation_options.configurations = options.validate;
+    report.validation = ValidateAccuracy(in.nominal, result.calibrated, *in.actual, validation_options);
+  }
+  if (!options.out_robot_path.empty()) {
+    try {
+      SaveCalibrated(options, result);
+    } catch (const std::exception& e) {
+      std::cerr << "rmc-solve: " << e.what() << "\n";
+      return kExitFailure;
+    }
+  }
+  if (options.json) {
+    std::cout << ResultJson(options, in, result, report).dump(2) << "\n";
+  } else {
+    PrintReport(options, in, result, report);
+  }
+  return 0;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"rmc-solve: identifies a robot's geometry from a campaign file (docs/formats.md). Exit codes: 0 done, "
+               "1 failure (the solve did not succeed, an unwritable file), 2 bad input."};
+  Options options;
+  app.add_option("campaign", options.campaign_path, "campaign file (CSV, rmc-campaign/1)")->required();
+  app.add_option("--robot", options.robot_path, "the nominal robot file the campaign was taken with")->required();
+  CLI::Option* truth = app.add_option("--truth", options.truth_path,
+                                      "truth file of a simulated campaign: compare with it and validate");
+  app.add_option("--method", options.method,
+                 std::string("solver: ceres") + (SvdAvailable() ? " or svd (the paper's truncated SVD)" : ""));
+  app.add_flag("--json", options.json, "JSON output (docs/cli.md)");
+  app.add_option("--out-robot", options.out_robot_path, "write the calibrated robot file (atomically)");
+  app.add_option("--validate", options.validate,
+                 "with --truth: random configurations to validate the calibrated robot at (default 1000, 0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(truth);
+  app.add_flag("--progress", options.progress, "print each solver iteration and its cost on stderr");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "rmc-solve: " << e.what() << " (see rmc-solve --help)\n";
+    return kExitBadInput;
+  }
+  try {
+    return Run(options);
+  } catch (const BadInput& e) {
+    std::cerr << "rmc-solve: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "rmc-solve: " << e.what() << "\n";
+    return kExitFailure;
+  }
+}
+
+}  // namespace
+}  // namespace rmc
+
+int main(int argc, char** argv) { return rmc::Main(argc, argv); }
