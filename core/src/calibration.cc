@@ -20,6 +20,8 @@ bool CalibrationOptions::IsValid(std::string* error) const {
   if (num_threads < 1) return fail("num_threads must be at least 1");
   if (!(plausible_length_deviation_m > 0.0) || !(plausible_angle_deviation_rad > 0.0))
     return fail("plausible deviations must be positive");
+  if (!(plausible_ruler_angle_error_rad > 0.0) || !(plausible_ruler_position_error_m > 0.0))
+    return fail("plausible ruler errors must be positive");
   if (!(observability.relative_cutoff > 0.0 && observability.relative_cutoff < 1.0))
     return fail("observability.relative_cutoff must lie in (0, 1)");
   return true;

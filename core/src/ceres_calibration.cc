@@ -326,7 +326,7 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
     }
   }
 
-  // Observability of the candidates, with the nuisance directions projected out.
+  // Observability of the candidates and of the ruler poses.
   std::vector<int> free_indices = candidates;
   {
     CalibrationProblem analysis(nominal, campaign, candidates, rulers, options);
@@ -337,33 +337,93 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
                        "look at its ruler?)";
       return result;
     }
-    // Ruler coordinates that no measurement sees (a perpendicular camera stepping along the ruler cannot see the
-    // ruler's roll about its own length) are held at their first estimate: leaving them free would make the
-    // problem singular without telling anything about the robot.
-    int first_column = static_cast<int>(candidates.size());
+    // Columns of the analysis Jacobian: the candidates first, then every ruler's six coordinates.
+    const int num_candidates = static_cast<int>(candidates.size());
+    struct NuisanceColumn {
+      int column;
+      int placement;
+      int coordinate;
+    };
+    std::vector<NuisanceColumn> nuisance;
+    int first_column = num_candidates;
     for (size_t p = 0; p < rulers.size(); ++p) {
       const int tangent = analysis.problem().ParameterBlockTangentSize(analysis.rulers()[p].pose.data());
-      Eigen::MatrixXd block = jacobian.middleCols(first_column, tangent);
+      // Positions held by the options come last in a subset manifold's tangent space; orientation is always free.
+      for (int c = 0; c < tangent; ++c) nuisance.push_back({first_column + c, static_cast<int>(p), c});
       first_column += tangent;
-      const Eigen::VectorXd norms = block.colwise().norm();
-      for (int c = 0; c < tangent; ++c)
-        if (norms[c] > 0.0) block.col(c) /= norms[c];
+    }
+    auto fix_nuisance = [&](size_t k, const std::string& why) {
+      const NuisanceColumn n = nuisance[k];
+      rulers[n.placement].fixed.push_back(n.coordinate);
+      result.fixed_nuisance.push_back("placement " + std::to_string(n.placement + 1) + " ('" +
+                                      campaign.placements[n.placement].name + "'): ruler " +
+                                      kRulerCoordinateNames[n.coordinate] + why);
+      nuisance.erase(nuisance.begin() + static_cast<long>(k));
+    };
+    auto with_nuisance = [&](const std::vector<int>& geometry_columns) {
+      Eigen::MatrixXd m(jacobian.rows(), geometry_columns.size() + nuisance.size());
+      for (size_t k = 0; k < geometry_columns.size(); ++k) m.col(k) = jacobian.col(geometry_columns[k]);
+      for (size_t k = 0; k < nuisance.size(); ++k) m.col(geometry_columns.size() + k) = jacobian.col(nuisance[k].column);
+      return m;
+    };
+    std::vector<int> all_candidates(num_candidates);
+    for (int c = 0; c < num_candidates; ++c) all_candidates[c] = c;
+
+    // 1. Ruler coordinates that no image sees at all (a perpendicular camera stepping along the ruler cannot tell
+    //    the ruler's roll about its length from its height): held at their first estimate.
+    for (size_t p = 0; p < rulers.size(); ++p) {
+      std::vector<size_t> mine;
+      for (size_t k = 0; k < nuisance.size(); ++k)
+        if (nuisance[k].placement == static_cast<int>(p)) mine.push_back(k);
+      Eigen::MatrixXd block(jacobian.rows(), mine.size());
+      for (size_t k = 0; k < mine.size(); ++k) {
+        block.col(k) = jacobian.col(nuisance[mine[k]].column);
+        const double norm = block.col(k).norm();
+        if (norm > 0.0) block.col(k) /= norm;
+      }
       Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(block);
       qr.setThreshold(kNuisanceRelativeCutoff);
-      for (int k = static_cast<int>(qr.rank()); k < tangent; ++k) {
-        const int coordinate = qr.colsPermutation().indices()[k];
-        rulers[p].fixed.push_back(coordinate);
-        result.fixed_nuisance.push_back("placement " + std::to_string(p + 1) + " ('" + campaign.placements[p].name +
-                                        "'): ruler " + kRulerCoordinateNames[coordinate]);
-      }
+      std::vector<size_t> unseen;
+      for (int k = static_cast<int>(qr.rank()); k < static_cast<int>(mine.size()); ++k)
+        unseen.push_back(mine[qr.colsPermutation().indices()[k]]);
+      std::sort(unseen.rbegin(), unseen.rend());
+      for (size_t k : unseen) fix_nuisance(k, " (not seen)");
     }
+
+    // 2. What the data can identify of the geometry in principle, the free ruler coordinates projected out.
     std::vector<std::string> names;
     for (int index : candidates) names.push_back(info[index].name);
-    const Eigen::MatrixXd projected = ProjectOutNuisance(jacobian, static_cast<int>(candidates.size()));
-    result.observability = AnalyseObservability(projected, names, NumPoses(campaign), options.observability);
+    result.observability = AnalyseObservability(
+        ProjectOutNuisance(with_nuisance(all_candidates), num_candidates), names, NumPoses(campaign),
+        options.observability);
     if (options.fix_unidentifiable) {
       std::vector<int> columns = result.observability.identifiable_columns;
       std::sort(columns.begin(), columns.end());
+
+      // 3. Ruler coordinates determined worse than a ruler's placement on the table is known (the geometry that can
+      //    be identified being estimated too): held at their first estimate, worst first. Left free they wander
+      //    along a direction the data hardly see and drag the geometry with them.
+      while (!nuisance.empty()) {
+        const Eigen::MatrixXd a = with_nuisance(columns);
+        const Eigen::MatrixXd covariance =
+            (a.transpose() * a).ldlt().solve(Eigen::MatrixXd::Identity(a.cols(), a.cols()));
+        size_t worst = nuisance.size();
+        double worst_ratio = 1.0;
+        for (size_t k = 0; k < nuisance.size(); ++k) {
+          const int i = static_cast<int>(columns.size() + k);
+          const double plausible = nuisance[k].coordinate < 3 ? options.plausible_ruler_angle_error_rad
+                                                              : options.plausible_ruler_position_error_m;
+          const double ratio = std::sqrt(std::max(0.0, covariance(i, i))) / plausible;
+          if (!(ratio <= worst_ratio)) {
+            worst_ratio = ratio;
+            worst = k;
+          }
+        }
+        if (worst == nuisance.size()) break;
+        fix_nuisance(worst, " (poorly determined)");
+      }
+
+      // 4. Geometry parameters determined worse than a plausible manufacturing error, worst first.
       std::vector<double> plausible;
       std::vector<const char*> units;
       for (int index : candidates) {
@@ -371,7 +431,8 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
         plausible.push_back(length ? options.plausible_length_deviation_m : options.plausible_angle_deviation_rad);
         units.push_back(UnitSymbol(info[index].unit));
       }
-      columns = DropPoorlyDetermined(projected, columns, plausible, &result.poorly_determined, names, units);
+      columns = DropPoorlyDetermined(ProjectOutNuisance(with_nuisance(all_candidates), num_candidates), columns,
+                                     plausible, &result.poorly_determined, names, units);
       free_indices.clear();
       for (int column : columns) free_indices.push_back(candidates[column]);
     }

@@ -26,6 +26,20 @@ Mat3<double> Skew(const Vec3<double>& w) {
   return m;
 }
 
+// J_r^-1 of SO(3) at phi: log(exp(phi) exp(delta)) = phi + J_r^-1(phi) delta + O(delta^2).
+Mat3<double> InverseRightJacobian(const Vec3<double>& phi) {
+  const double angle = phi.norm();
+  const Mat3<double> K = Skew(phi);
+  Mat3<double> J = Mat3<double>::Identity() + 0.5 * K;
+  // Below this angle the last coefficient (1/12 at 0) times |phi|^2 is under rounding.
+  if (angle > 1e-6) {
+    J += (1.0 / (angle * angle) - (1.0 + std::cos(angle)) / (2.0 * angle * std::sin(angle))) * K * K;
+  } else {
+    J += (1.0 / 12.0) * K * K;
+  }
+  return J;
+}
+
 std::string PlacementLabel(const Campaign& campaign, int placement) {
   const std::string& name = campaign.placements[placement].name;
   return "placement " + std::to_string(placement + 1) + (name.empty() ? "" : " ('" + name + "')");
@@ -226,6 +240,7 @@ Linearisation Linearise(const RobotModel& model, const Campaign& campaign, const
     const Frame<double> X = kinematics.Tool(o.q.data());
     const int block_rows = o.has_orientation ? 6 : 3;
     for (int r = 0; r < 3; ++r) out.error[row + r] = o.position_m[r] - X.p[r];
+    Vec3<double> phi = Vec3<double>::Zero();
     if (o.has_orientation) {
       RigidTransformParameters t;
       t.roll = o.rpy_rad[0];
@@ -234,11 +249,14 @@ Linearisation Linearise(const RobotModel& model, const Campaign& campaign, const
       // R_measured = (I + [phi]x) R_fk to first order: phi = log(R_measured R_fk^T), in the world frame like the
       // rotation rows of the identification Jacobian.
       const Eigen::AngleAxisd difference(Mat3<double>(FrameOf(t).R * X.R.transpose()));
-      const Vec3<double> phi = difference.angle() * difference.axis();
+      phi = difference.angle() * difference.axis();
       for (int r = 0; r < 3; ++r) out.error[row + 3 + r] = phi[r];
     }
     Eigen::MatrixXd J;
     identification.Compute(o.q.data(), o.has_orientation ? MeasuredQuantity::kPose : MeasuredQuantity::kPosition, &J);
+    // The model turning by delta turns the difference by exp(phi) exp(-delta): its log moves by -J_r^-1(phi) delta
+    // (the identity at the solution; exact derivatives of the error wherever the iterations start).
+    if (o.has_orientation) J.bottomRows(3) = InverseRightJacobian(phi) * J.bottomRows(3);
     out.jacobian.middleRows(row, block_rows) = J;
     RowBlock block;
     block.first_row = row;

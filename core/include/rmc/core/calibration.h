@@ -29,6 +29,10 @@ struct CalibrationOptions {
   // known of the robot at hand.
   double plausible_length_deviation_m = 1e-3;
   double plausible_angle_deviation_rad = 1e-3;
+  // How well a ruler's placement on the table is known: a ruler coordinate the data would determine worse than
+  // this is held at its first estimate (the nominal placement, and the reference image) instead of estimated.
+  double plausible_ruler_angle_error_rad = 0.02;
+  double plausible_ruler_position_error_m = 0.02;
   // Ruler placements: estimate the ruler's position as well as its orientation. The orientation is always unknown.
   bool estimate_ruler_position = true;
   // Robust loss on each measurement's whitened residual: "none", "huber" or "cauchy", with its scale in sigmas.
