@@ -21,6 +21,7 @@
 #include "rmc/core/campaign_simulation.h"
 #include "rmc/core/deviations.h"
 #include "robot_fixtures.h"
+#include "test_files.h"
 
 namespace rmc {
 namespace {
@@ -662,39 +663,9 @@ TEST_F(CampaignErrorTest, EveryCutIsRecognised) {
 // ---------------------------------------------------------------------------------------------------------------
 // Files.
 
-// A folder of its own for every test, so that tests run in parallel by ctest do not share files.
-class CampaignFileFolderTest : public ::testing::Test {
+class CampaignFileFolderTest : public testing::FolderTest {
  protected:
-  void SetUp() override {
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    folder_ = fs::path(::testing::TempDir()) / ("rmc_test_campaign_file_" + std::to_string(::getpid()) + "_" +
-                                                info->test_suite_name() + "_" + info->name());
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(folder_, ignored);
-  }
-
-  std::string Path(const std::string& name) const { return (folder_ / name).string(); }
-
-  std::string Read(const std::string& path) const {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
-
-  std::vector<std::string> FolderEntries() const {
-    std::vector<std::string> names;
-    for (const fs::directory_entry& entry : fs::directory_iterator(folder_)) {
-      names.push_back(entry.path().filename().string());
-    }
-    return names;
-  }
-
-  fs::path folder_;
+  CampaignFileFolderTest() : FolderTest("rmc_test_campaign_file_") {}
 };
 
 TEST_F(CampaignFileFolderTest, SavesAndLoads) {

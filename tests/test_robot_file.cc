@@ -21,6 +21,7 @@
 #include "rmc/core/convention_conversion.h"
 #include "rmc/core/parameters.h"
 #include "robot_fixtures.h"
+#include "test_files.h"
 
 namespace rmc {
 namespace {
@@ -70,36 +71,9 @@ void ExpectRoundTrip(const RobotModel& model) {
   ExpectIdentical(model, ParseRobotYaml(text, "round-trip.yaml"));
 }
 
-// A folder of its own for every test, so that tests run in parallel by ctest do not share files.
-class RobotFileFolderTest : public ::testing::Test {
+class RobotFileFolderTest : public testing::FolderTest {
  protected:
-  void SetUp() override {
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    folder_ = fs::path(::testing::TempDir()) / ("rmc_test_robot_file_" + std::to_string(::getpid()) + "_" +
-                                                info->test_suite_name() + "_" + info->name());
-    fs::remove_all(folder_);
-    fs::create_directories(folder_);
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(folder_, ignored);
-  }
-
-  std::string Write(const std::string& file_name, const std::string& text) const {
-    const fs::path path = folder_ / file_name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path.string();
-  }
-
-  std::vector<std::string> FolderEntries() const {
-    std::vector<std::string> names;
-    for (const fs::directory_entry& entry : fs::directory_iterator(folder_)) {
-      names.push_back(entry.path().filename().string());
-    }
-    return names;
-  }
-
-  fs::path folder_;
+  RobotFileFolderTest() : FolderTest("rmc_test_robot_file_") {}
 };
 
 // ---------------------------------------------------------------------------------------------------------------

@@ -8,8 +8,8 @@
 //    carried by the parameter kept (Khalil's regrouping), so the true value to compare with is the regrouped one;
 //  - the paper's own iteration, written out below from its equation 7 (PaperStyleDeviations): all 24 columns at
 //    every iteration's geometry, truncated at the same relative cut-off. It reproduces the paper's Tables 1 and 2 to
-//    0.01 um with rmc's KR 15/2 geometry and random configurations (the paper's joint data are not public), which
-//    is how we know why the paper printed what it printed.
+//    0.01 um / urad with rmc's KR 15/2 geometry and random configurations (the paper's joint data are not
+//    public), which is how we know why the paper printed what it printed.
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -40,6 +40,12 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 constexpr double kMicro = 1e-6;  // the paper's unit: um and urad
+// Tolerances, m or rad (each one's reason is given where it is used).
+constexpr double kTable1Tolerance = 2e-8;          // second order of deviations under 1e-4, held at nominal
+constexpr double kTable2Tolerance = 1e-6;          // the same for deviations of 1e-3
+constexpr double kTable2D6Tolerance = 4e-6;        // d6 absorbing the second order of theta5's 6.4 mrad
+constexpr double kExactTolerance = 1e-12;          // an exact model and noise-free data: rounding
+constexpr double kPaperTolerance = 0.01 * kMicro;  // the paper's iteration against its printed tables
 
 // "theta1" (the seed table's spelling) -> "theta[1]" (rmc's).
 std::string RmcName(const std::string& name) {
@@ -70,7 +76,9 @@ const ParameterEstimate& Estimate(const CalibrationResult& result, const std::st
   return result.parameters.at(static_cast<size_t>(std::max(i, 0)));
 }
 
-bool Identifiable(const CalibrationResult& result, const std::string& name) { return Estimate(result, name).identifiable; }
+bool Identifiable(const CalibrationResult& result, const std::string& name) {
+  return Estimate(result, name).identifiable;
+}
 
 std::vector<std::string> DirectionNames(const ObservabilityReport& report) {
   std::vector<std::string> names;
@@ -289,11 +297,12 @@ double RmsMetres(const CalibrationResult& result, bool after) {
 //
 // | parameter | specified | paper  | rmc                          |
 // | d2, d3    | -14, -53  | -33.5, -33.5 | one of them -67.0002 (the sum), the other not identifiable |
-// | theta5/a5 | 22, 37    | 22.0008, 36.9999 | theta5 -242.33 = 22 + 37 / d6 (d6 = -0.14 m), a5 not identifiable (or a5 kept) |
-// | alpha5/d5 | -15, -30  | -14.9980, -29.9997 | d5 -32.0996 = -30 - d6 (-15), alpha5 not identifiable (or alpha5 kept) |
+// | theta5/a5 | 22, 37    | 22.0008, 36.9999 | theta5 -242.33 = 22 + 37 / d6 (d6 = -0.14 m), a5 not identifiable |
+// | alpha5/d5 | -15, -30  | -14.9980, -29.9997 | d5 -32.0996 = -30 - d6 (-15), alpha5 not identifiable |
+// (QR pivoting may keep a5 or alpha5 instead: a5 + d6 theta5, alpha5 - d5 / d6.)
 // | theta6    | 13        | 12.9999 | not identifiable |
 // | alpha6    | 14        | 0 (not identified) | not identifiable |
-// | the other 15 | -      | to 4e-4 | to 1e-3 (the second-order effect of what is held at nominal) |
+// | the other 15 | -      | to 4e-4 | to 0.006 (the second-order effect of what is held at nominal) |
 //
 // Where rmc agrees with the paper: alpha6 (a zero column: a turn about x6 does not move the flange centre); the sum
 // d2 + d3 (the paper noticed it was right); the other 15 parameters.
@@ -305,7 +314,7 @@ double RmsMetres(const CalibrationResult& result, bool after) {
 //  - theta6: nominally a6 = 0 and theta6's column is exactly zero. The paper's iteration recomputed the Jacobian at
 //    the updated geometry, where a6 = 22 um gives theta6 a column of norm a6 (a 22 um lever): scaled to unit norm
 //    it looks as well conditioned as any, and noise-free data (their Pieper solutions were exact to 1e-12 m) give
-//    13 back from a signal of a6 * theta6 = 0.3 nm. With 1 um of noise it is 8664 urad (NoiseDoesNotCauseThe...).
+//    13 back from a signal of a6 * theta6 = 0.3 nm. With 1 um of noise it is 725 urad (NoiseDoesNotCauseThe...).
 //  - theta5/a5, alpha5/d5: the wrist centre's dependencies, broken at the true geometry only by a5 and d5 (about
 //    4e-5 s_1): the same second-order identification. rmc keeps one of each pair and reports the regrouped value,
 //    which predicts the flange as well as the pair does.
@@ -323,7 +332,8 @@ TEST(SvdCalibration, Table1AbsolutePositions) {
   // amplified by the conditioning (s_1 / s_19 = 17). 2e-8 (0.02 um or urad) bounds it; the paper printed 1e-4 and
   // was itself off by up to 2e-3 (alpha5).
   const std::map<std::string, double> truth = RegroupedTruth(result, s);
-  for (const auto& [name, value] : truth) EXPECT_NEAR(Estimate(result, name).deviation, value, 2e-8) << name;
+  for (const auto& [name, value] : truth)
+    EXPECT_NEAR(Estimate(result, name).deviation, value, kTable1Tolerance) << name;
   EXPECT_LT(RmsMetres(result, true), 5e-9);
   EXPECT_GT(RmsMetres(result, false), 1e-4);
   // The paper's d2 = d3 = -33.5 is the split of -67: rmc reports the sum, to the noise-free precision.
@@ -340,7 +350,7 @@ TEST(SvdCalibration, Table1AbsolutePositions) {
   ASSERT_TRUE(exact.success) << exact.message;
   for (const ParameterEstimate& p : exact.parameters) {
     ASSERT_TRUE(p.identifiable) << p.name;
-    EXPECT_NEAR(p.estimate, Value(s.actual, p.name), 1e-12) << p.name;
+    EXPECT_NEAR(p.estimate, Value(s.actual, p.name), kExactTolerance) << p.name;
   }
 
   // theta6 at the true geometry: its column is a6 times a unit vector (a6 x the turn of x6 about z6), next to a6's
@@ -361,7 +371,7 @@ TEST(SvdCalibration, Table1AbsolutePositions) {
   // it does not matter.
   const std::map<std::string, double> paper_style = PaperStyleDeviations(s.nominal, s.campaign, 2);
   for (const auto& [name, value] : paper_style)
-    EXPECT_NEAR(value, SeedValue("table1_identified", name), 0.01 * kMicro) << name;
+    EXPECT_NEAR(value, SeedValue("table1_identified", name), kPaperTolerance) << name;
   EXPECT_NEAR(paper_style.at("d[2]"), paper_style.at("d[3]"), 1e-4 * kMicro);
   EXPECT_EQ(paper_style.at("alpha[6]"), 0.0);
 }
@@ -395,9 +405,11 @@ TEST(SvdCalibration, Table2LargerErrors) {
   // d6 is the exception when theta5 is the member kept: it then carries a5 / d6 = 6.4 mrad, whose second-order
   // effect d6 (6.4e-3)^2 / 2 = 2.9 um lies along the flange axis, where d6 absorbs it (observed 2.05 um).
   const std::map<std::string, double> truth = RegroupedTruth(result, s);
-  for (const auto& [name, value] : truth)
-    EXPECT_NEAR(Estimate(result, name).deviation, value, name == "d[6]" ? 4e-6 : 1e-6) << name;
-  EXPECT_NEAR(Estimate(result, "theta[2]").deviation, -834e-6, 1e-6);
+  for (const auto& [name, value] : truth) {
+    const double tolerance = name == "d[6]" ? kTable2D6Tolerance : kTable2Tolerance;
+    EXPECT_NEAR(Estimate(result, name).deviation, value, tolerance) << name;
+  }
+  EXPECT_NEAR(Estimate(result, "theta[2]").deviation, -834e-6, kTable2Tolerance);
   EXPECT_NEAR(SeedValue("table2_identified", "theta[2]"), +840e-6, 1e-12);  // the misprint, as printed
   EXPECT_NEAR(Estimate(result, "d[2]").deviation + Estimate(result, "d[3]").deviation, (693.0 - 1084.0) * kMicro,
               1e-7);
@@ -406,13 +418,15 @@ TEST(SvdCalibration, Table2LargerErrors) {
   const RobotModel gauge = NominalWithTruthAtUnidentifiable(s, result, &fixed);
   const CalibrationResult exact = CalibrateWithTruncatedSvd(gauge, s.campaign, fixed);
   ASSERT_TRUE(exact.success) << exact.message;
-  for (const ParameterEstimate& p : exact.parameters) EXPECT_NEAR(p.estimate, Value(s.actual, p.name), 1e-12) << p.name;
+  for (const ParameterEstimate& p : exact.parameters) {
+    EXPECT_NEAR(p.estimate, Value(s.actual, p.name), kExactTolerance) << p.name;
+  }
 
   // The paper's iteration reproduces its Table 2 to 0.01 (d2 692.977 against the printed 692.9733), theta2 aside.
   const std::map<std::string, double> paper_style = PaperStyleDeviations(s.nominal, s.campaign, 5);
   for (const auto& [name, value] : paper_style) {
     const double printed = SeedValue(name == "theta[2]" ? "table2_specified" : "table2_identified", name);
-    EXPECT_NEAR(value, printed, 0.01 * kMicro) << name;
+    EXPECT_NEAR(value, printed, kPaperTolerance) << name;
   }
 }
 
@@ -439,26 +453,47 @@ TEST(SvdCalibration, PaperSplitOfD2AndD3FollowsAlpha2Squared) {
 // -----------------------------------------------------------------------------------------------------------------
 // Table 3: relative ruler measurements, 3 measurement sets (placements), 5 iterations, noise-free.
 //
-// rmc's SVD path (deviations in um / urad, seed 3; rank 18 of 24):
-// | parameter | specified | paper        | rmc SVD        | rmc Ceres |
-// | theta1    | 16        | 15.9603      | 16.009         | not identifiable (ruler yaw estimated) |
-// | d1        | 38        | 3273.5742    | not identifiable (a translation: the p_C anchor removes it) | not identifiable |
-// | d2, d3    | -14, -53  | 118501.9, -118569.0 (sum -67.1) | sum -67.3 on one, the other not identifiable | sum on one |
-// | theta6    | 13        | -20896.3     | not identifiable | not identifiable |
-// | d6, a6    | 24, 22    | 3273.5, 24.85 | not identifiable (at constant orientation the tool offset is a constant the anchor absorbs) | d6 not identifiable; a6 poorly determined |
-// | alpha6    | 14        | 0            | not identifiable | not identifiable |
-// | theta2, a2, alpha2, theta4, alpha5, alpha1 | 34, 89, 8, -27, -15, -11 | 32.5, 89.0, 8.0, -26.2, -14.3, -11.0 | within 0.02 | theta2 33.2, a2 88.6, alpha2 11.7 ... |
-// | a1, theta3, a3, d4, a4, alpha4, theta5, a5, d5, alpha3 | | | off by up to 70 (see below) | mostly poorly determined |
+// Deviations in um / urad (seed 3 of the placement errors); rmc's SVD path: rank 18 of 24; "n.i." not identifiable,
+// "held" held at nominal by the Ceres path as poorly determined.
+// | parameter | specified | paper               | rmc SVD              | rmc Ceres (same campaign) |
+// | theta1    | 16        | 15.9603             | 16.0104              | held (the ruler yaw is estimated) |
+// | d1        | 38        | 3273.5742           | n.i.                 | n.i. |
+// | d2, d3    | -14, -53  | 118501.9, -118569.0 | -62.35 (the sum), n.i. | n.i., held |
+// | theta6    | 13        | -20896.2858         | n.i.                 | n.i. |
+// | d6        | 24        | 3273.4827           | n.i.                 | n.i. |
+// | a6        | 22        | 24.8497             | n.i.                 | 312.05 |
+// | alpha6    | 14        | 0                   | n.i.                 | n.i. |
+// | theta2    | 34        | 32.5418             | 34.0024              | 33.63 |
+// | a2        | 89        | 89.0000             | 88.9991              | 88.43 |
+// | alpha2    | 8         | 7.9999              | 7.9958               | 11.34 |
+// | theta4    | -27       | -26.2206            | -27.0134             | held |
+// | alpha5    | -15       | -14.2963            | -15.0045             | held |
+// | alpha1    | -11       | -11.0000            | -11.0062             | 3.68 |
+// | theta3    | -56       | -54.0462            | -141.32              | held |
+// | a3        | 64        | 63.7029             | 2.59                 | 52.27 |
+// | theta5    | 22        | 20.0544             | 107.33               | held |
+// | a5        | 37        | 37.2073             | 54.66                | held |
+// | a1        | -17       | -16.9995            | -34.66               | 32.08 |
+// | d4        | 61        | 61.0767             | 73.80                | 52.74 |
+// | a4        | -45       | -45.0000            | -34.79               | held |
+// | d5        | -30       | -29.9782            | -32.29               | -99.59 |
+// | alpha3    | 19        | 18.8244             | 15.05                | 26.77 |
+// | alpha4    | 21        | 20.3125             | 24.96                | held |
 //
-// Agreement: both rmc paths and the paper leave d1, theta6, alpha6 and the split of d2 + d3 unidentified (the paper
-// printed them, rmc does not), and agree on theta2, a2 and alpha2; the SVD path (ruler orientation taken as known,
-// as the paper does) also identifies theta1, which the Ceres path cannot (it estimates the rulers' orientation, and
-// a base yaw is a ruler yaw). The paper's "20 of 24" included d6 and a6, which these lines cannot see at all.
-// Where rmc's SVD differs from the truth: the lines at constant orientation leave five directions with singular
-// values 2e-8 to 4e-6 of s_1 (the wrist and elbow seen only through tiny orientation changes along each line). They
-// are above the cut-off, so structurally identifiable, but the second-order effect of what is held at nominal
-// (about 1e-10 m) moves them by tens of um; with 1 um of image noise their predicted sigmas are metres and
-// radians. The paper's d2 = 118501 is that kind of direction estimated from noise.
+// Agreement: both rmc paths leave d1, theta6, d6, alpha6 and the split of d2 + d3 unidentified, where the paper
+// printed numbers (3273, -20896, 3273, +-118500; its sum -67.1 was right, as rmc's is near); the paper's alpha6 is 0
+// like rmc's. Both rmc paths and the paper agree on theta2, a2 (and the SVD path on alpha2). The SVD path takes the
+// rulers' orientation as known, as the paper does, and so identifies theta1 (16.0104); the Ceres path estimates it,
+// and a base yaw is a ruler yaw. The paper's "20 of 24" counted d6 and a6, which these lines cannot see at all: at
+// constant orientation along each line the camera's offset from the wrist is a constant, removed with the ruler's
+// position (the paper's p_C). The paper's iteration written out here, noise-free, gets every parameter but d1 close
+// (d2 = d3 = -33.5 split, theta6 13.28, d6 24.06, a6 21.99, alpha6 14.00 from second-order orientation changes).
+// Where rmc's SVD differs from the truth: these lines leave five directions with singular values 2e-8 to 4e-6 of s_1
+// (the elbow and wrist seen only through tiny orientation changes along each line). They are above the cut-off, so
+// structurally identifiable, but the second-order effect of what is held at nominal (about 1e-10 m) moves them by
+// tens of um; with 1 nm of image noise they move by millimetres, at 1e-7 m d2 + d3 is 0.1 m (the paper's kind of
+// number), and at 1e-6 m, or with a ruler turned 0.1 mrad from its nominal orientation, the iterations leave the
+// linear range (docs/calibration-svd.md).
 TEST(SvdCalibration, Table3RelativeRulerMeasurements) {
   const Scenario s = KukaRelative("table3_specified", 80, 3);
   ASSERT_EQ(s.campaign.ruler.size(), 3u * 81u);
@@ -525,8 +560,10 @@ TEST(SvdCalibration, Table3RelativeRulerMeasurements) {
   // The well-determined ones are right to 0.03 (the weak directions leave them alone; seeds 1 to 4 of the placement
   // errors give the same to 0.015); the sum d2 + d3 comes within 10 of -67 (-58 to -66 over those seeds): it is
   // correlated with the weak directions.
-  for (const char* name : {"theta[1]", "alpha[1]", "theta[2]", "a[2]", "alpha[2]", "theta[4]", "alpha[5]"})
-    EXPECT_NEAR(Estimate(result, name).deviation, Value(s.actual, name) - Value(s.nominal, name), 0.03 * kMicro) << name;
+  for (const char* name : {"theta[1]", "alpha[1]", "theta[2]", "a[2]", "alpha[2]", "theta[4]", "alpha[5]"}) {
+    const double true_deviation = Value(s.actual, name) - Value(s.nominal, name);
+    EXPECT_NEAR(Estimate(result, name).deviation, true_deviation, 0.03 * kMicro) << name;
+  }
   EXPECT_NEAR(Estimate(result, "d[2]").deviation + Estimate(result, "d[3]").deviation, -67e-6, 10e-6);
   EXPECT_LT(RmsMetres(result, true), 1e-11);
 
@@ -556,7 +593,7 @@ TEST(SvdCalibration, Table3RelativeRulerMeasurements) {
 // Section 5 of the paper: "noise above 1e-9 m degraded the identification; at 1e-6 m only a handful of parameters
 // could be identified". With 1 um of noise on the absolute positions, rmc's 19 identifiable parameters all come
 // back within 5 of their reported sigmas (largest 1.9 urad), with a variance factor near 1. The paper's iteration on
-// the same data gives theta6 = 8664 urad and the wrist thousands: its breakdown came from the directions that only
+// the same data gives theta6 = 725 urad and the wrist up to 3200: its breakdown came from the directions that only
 // the deviations themselves make visible (theta6's 22 um lever, the wrist's 4e-5 s_1), whose sigmas at 1 um of
 // noise are milliradians, not from noise as such.
 TEST(SvdCalibration, NoiseDoesNotCauseThePapersBreakdown) {
@@ -651,8 +688,9 @@ TEST(SvdCalibration, RowsAreTheDerivativesOfTheMeasurementModel) {
   const RulerPlacement& placement = s.campaign.placements[0];
   const Frame<double> X0 = kinematics.Tool(o0.q.data());
   Frame<double> ruler = FrameOf(placement.nominal_pose);
-  ruler.p = X0.p + o0.offset_m[2] * X0.R.col(2) - (o0.offset_m[0] + o0.graduation * placement.pitch_m) * ruler.R.col(0) -
-            o0.offset_m[1] * ruler.R.col(1);
+  const Vec3<double> seen = X0.p + o0.offset_m[2] * X0.R.col(2);
+  const double along = o0.offset_m[0] + o0.graduation * placement.pitch_m;
+  ruler.p = seen - along * ruler.R.col(0) - o0.offset_m[1] * ruler.R.col(1);
   Vec3<double> predicted;
   ASSERT_TRUE(RulerOffset(kinematics.Tool(o5.q.data()), ruler, o5.graduation * placement.pitch_m, &predicted));
   for (int r = 0; r < 3; ++r) {

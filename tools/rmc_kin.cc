@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_common.h"
 #include "rmc/core/forward_kinematics.h"
 #include "rmc/core/inverse_kinematics.h"
 #include "rmc/core/jacobian.h"
@@ -20,13 +21,9 @@ namespace rmc {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kExitNoAnswer = 1;
-constexpr int kExitBadInput = 2;
-
-// Bad command-line input: reported on stderr, exit code 2.
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using cli::BadInput;
+// rmc-kin's failure is an unreachable pose: no answer.
+constexpr int kExitNoAnswer = cli::kExitFailure;
 
 struct Options {
   std::string robot_path;
@@ -204,7 +201,7 @@ int RunIk(const Options& options, const Units& units) {
     }
   }
   const bool answered = result.status == IkStatus::kOk;
-  return answered ? 0 : (result.status == IkStatus::kInvalidInput ? kExitBadInput : kExitNoAnswer);
+  return answered ? 0 : (result.status == IkStatus::kInvalidInput ? cli::kExitBadInput : kExitNoAnswer);
 }
 
 int RunJacobian(const Options& options, const Units& units) {
@@ -289,28 +286,13 @@ int Main(int argc, char** argv) {
                      "d(tool pose)/d(model parameters) instead of d(tool pose)/d(joint angles)");
   jacobian->add_flag("--position-only", options.position_only, "only the 3 position rows");
   jacobian->add_option("q", options.values, "joint angles q1 .. qn")->required()->expected(1, kMaxJoints);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "rmc-kin: " << e.what() << " (see rmc-kin --help)\n";
-    return kExitBadInput;
-  }
+  if (const std::optional<int> exit_code = cli::Parse(app, "rmc-kin", argc, argv)) return *exit_code;
   const Units units{options.degrees, options.millimetres};
-  try {
+  return cli::RunReporting("rmc-kin", [&] {
     if (fk->parsed()) return RunFk(options, units);
     if (ik->parsed()) return RunIk(options, units);
     return RunJacobian(options, units);
-  } catch (const BadInput& e) {
-    std::cerr << "rmc-kin: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "rmc-kin: " << e.what() << "\n";
-    return kExitNoAnswer;
-  }
+  });
 }
 
 }  // namespace

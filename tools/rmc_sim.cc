@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_common.h"
 #include "rmc/core/campaign_file.h"
 #include "rmc/core/campaign_plan.h"
 #include "rmc/core/campaign_simulation.h"
@@ -25,12 +26,7 @@ namespace rmc {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kExitFailure = 1;
-constexpr int kExitBadInput = 2;
-
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using cli::BadInput;
 
 struct Options {
   std::string plan_path;
@@ -163,7 +159,7 @@ int Run(const Options& options) {
     throw BadInput(options.plan_path + ": " + e.what());
   } catch (const std::runtime_error& e) {
     std::cerr << "rmc-sim: " << options.plan_path << ": " << e.what() << "\n";
-    return kExitFailure;
+    return cli::kExitFailure;
   }
   CampaignTruth truth;
   truth.robot_name = simulated.campaign.robot_name;
@@ -173,7 +169,7 @@ int Run(const Options& options) {
     WriteOutputs(options, plan, simulated, truth);
   } catch (const std::exception& e) {
     std::cerr << "rmc-sim: " << e.what() << "\n";
-    return kExitFailure;
+    return cli::kExitFailure;
   }
   if (options.json) {
     std::cout << SummaryJson(options, plan, simulated).dump(2) << "\n";
@@ -198,26 +194,9 @@ int Main(int argc, char** argv) {
   CLI::Option* seed =
       app.add_option("--seed", options.seed, "simulation seed (noise and placement errors), replacing the plan's");
   app.add_flag("--json", options.json, "JSON summary (docs/cli.md)");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "rmc-sim: " << e.what() << " (see rmc-sim --help)\n";
-    return kExitBadInput;
-  }
+  if (const std::optional<int> exit_code = cli::Parse(app, "rmc-sim", argc, argv)) return *exit_code;
   options.has_seed = seed->count() > 0;
-  try {
-    return Run(options);
-  } catch (const BadInput& e) {
-    std::cerr << "rmc-sim: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "rmc-sim: " << e.what() << "\n";
-    return kExitFailure;
-  }
+  return cli::RunReporting("rmc-sim", [&] { return Run(options); });
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "cli_common.h"
 #include "rmc/core/calibration.h"
 #include "rmc/core/campaign_file.h"
 #include "rmc/core/ceres_calibration.h"
@@ -35,12 +36,7 @@ namespace rmc {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr int kExitFailure = 1;
-constexpr int kExitBadInput = 2;
-
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+using cli::BadInput;
 
 struct Options {
   std::string campaign_path;
@@ -549,7 +545,7 @@ int Run(const Options& options) {
                           {"message", result.message}};
       std::cout << j.dump(2) << "\n";
     }
-    return kExitFailure;
+    return cli::kExitFailure;
   }
   Report report;
   report.rows = MakeRows(options, in, result, &report.noise_free_problem);
@@ -563,7 +559,7 @@ int Run(const Options& options) {
       SaveCalibrated(options, result);
     } catch (const std::exception& e) {
       std::cerr << "rmc-solve: " << e.what() << "\n";
-      return kExitFailure;
+      return cli::kExitFailure;
     }
   }
   if (options.json) {
@@ -591,25 +587,8 @@ int Main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber)
       ->needs(truth);
   app.add_flag("--progress", options.progress, "print each solver iteration and its cost on stderr");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::CallForAllHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "rmc-solve: " << e.what() << " (see rmc-solve --help)\n";
-    return kExitBadInput;
-  }
-  try {
-    return Run(options);
-  } catch (const BadInput& e) {
-    std::cerr << "rmc-solve: " << e.what() << "\n";
-    return kExitBadInput;
-  } catch (const std::exception& e) {
-    std::cerr << "rmc-solve: " << e.what() << "\n";
-    return kExitFailure;
-  }
+  if (const std::optional<int> exit_code = cli::Parse(app, "rmc-solve", argc, argv)) return *exit_code;
+  return cli::RunReporting("rmc-solve", [&] { return Run(options); });
 }
 
 }  // namespace

@@ -1,202 +1,44 @@
 #include "rmc/core/campaign_plan.h"
 
-#include <yaml-cpp/depthguard.h>
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
 #include <charconv>
-#include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <system_error>
-#include <utility>
 #include <vector>
 
 #include "rmc/core/parameters.h"
 #include "rmc/core/robot_file.h"
+#include "text_files.h"
+#include "yaml_fields.h"
 
 namespace rmc {
 
 namespace {
 
-// The reading of values follows core/src/robot_file.cc (whose helpers are private to it): the same strictness,
-// the same spellings of units, the same "FILE:LINE: KEY: problem" messages.
+// Values are read as robot files read them (core/src/yaml_fields.h): the same strictness, the same spellings of
+// units, the same "FILE:LINE: KEY: problem" messages.
+using namespace yaml_fields;
+using text_files::FormatNumber;
 
-constexpr char kSchema[] = "rmc-plan/1";
-constexpr double kPi = 3.14159265358979323846;
+constexpr FileKind kPlanFile = {"rmc-plan/1", "a campaign plan", "a plan", "schema, robot, ..."};
 constexpr std::size_t kMaxFileBytes = 16u << 20;
 // More images than any real campaign takes; it stops a typo (80000 for 80) from simulating for hours.
 constexpr long long kMaxSteps = 100000;
 constexpr std::size_t kMaxPlacements = 1000;
 constexpr std::size_t kMaxPivotTurns = 1000;
 
-double Identity(double value) { return value; }
-double DegToRad(double deg) { return deg / 180.0 * kPi; }
-double MmToM(double mm) { return mm / 1000.0; }
-
-struct Unit {
-  const char* suffix;
-  double (*to_si)(double);
-};
-
-// A quantity's two spellings; the file must use exactly one.
-struct Quantity {
-  Unit units[2];
-};
-
-constexpr Quantity kLength = {{{"m", Identity}, {"mm", MmToM}}};
-constexpr Quantity kAngle = {{{"deg", DegToRad}, {"rad", Identity}}};
-
-std::string FormatNumber(double value) {
-  char buffer[64];
-  const std::to_chars_result result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  return std::string(buffer, result.ptr);
-}
-
 // ---------------------------------------------------------------------------------------------------------------
-// Errors and YAML helpers.
-
-[[noreturn]] void Fail(const std::string& source, int line, const std::string& key, const std::string& problem) {
-  throw CampaignPlanError(source + ":" + std::to_string(line) + ": " + key + ": " + problem);
-}
-
-// 1-based line of a node (yaml-cpp counts from 0); a node without a mark, or an empty value, takes `fallback`.
-int LineOf(const YAML::Node& node, int fallback) {
-  const YAML::Mark mark = node.Mark();
-  return mark.is_null() || node.IsNull() ? fallback : mark.line + 1;
-}
-
-std::string Describe(const YAML::Node& node) {
-  switch (node.Type()) {
-    case YAML::NodeType::Scalar: {
-      const std::string& text = node.Scalar();
-      return "'" + (text.size() > 40 ? text.substr(0, 37) + "..." : text) + "'";
-    }
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a map";
-    case YAML::NodeType::Null:
-    case YAML::NodeType::Undefined:
-      break;
-  }
-  return "nothing";
-}
-
-std::string JoinKeys(const std::vector<std::string>& keys) {
-  std::string out;
-  for (const std::string& key : keys) out += (out.empty() ? "" : ", ") + key;
-  return out;
-}
-
-// One map of the plan. Duplicate keys are refused here because yaml-cpp keeps them without a word.
-class MapReader {
- public:
-  struct Entry {
-    std::string key;
-    int line;  // of the key
-    YAML::Node value;
-  };
-
-  // path: dotted path of this map ("" for the file, "placements[2]", "deviations.random"); line: where it begins.
-  MapReader(std::string source, std::string path, const YAML::Node& node, int line)
-      : source_(std::move(source)), path_(std::move(path)), line_(line) {
-    if (!node.IsMap()) {
-      Fail(line_, path_.empty() ? "(file)" : path_,
-           (path_.empty() ? "must be a map of keys (schema, robot, ...), got " : "must be a map of keys, got ") +
-               Describe(node));
-    }
-    for (auto it = node.begin(); it != node.end(); ++it) {
-      const int key_line = LineOf(it->first, line_);
-      if (!it->first.IsScalar()) {
-        Fail(key_line, path_.empty() ? "(file)" : path_, "a key must be a plain name, got " + Describe(it->first));
-      }
-      const std::string key = it->first.Scalar();
-      if (Find(key) != nullptr) Fail(key_line, PathOf(key), "appears twice");
-      entries_.push_back({key, key_line, it->second});
-    }
-  }
-
-  void ExpectOnly(const std::vector<std::string>& known) const {
-    for (const Entry& entry : entries_) {
-      if (std::find(known.begin(), known.end(), entry.key) != known.end()) continue;
-      std::vector<std::string> spellings;
-      for (const std::string& name : known) {
-        if (name.rfind(entry.key + "_", 0) == 0) spellings.push_back(name);
-      }
-      if (!spellings.empty()) {
-        Fail(entry.line, PathOf(entry.key), "the key must name the unit: " + JoinKeys(spellings));
-      }
-      Fail(entry.line, PathOf(entry.key), "unknown key; expected one of " + JoinKeys(known));
-    }
-  }
-
-  const Entry* Find(const std::string& key) const {
-    for (const Entry& entry : entries_) {
-      if (entry.key == key) return &entry;
-    }
-    return nullptr;
-  }
-
-  const std::string& source() const { return source_; }
-  int line() const { return line_; }
-  std::string PathOf(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  [[noreturn]] void Fail(int line, const std::string& key, const std::string& problem) const {
-    rmc::Fail(source_, line, key, problem);
-  }
-  [[noreturn]] void Fail(const Entry& entry, const std::string& problem) const {
-    Fail(LineOf(entry.value, entry.line), PathOf(entry.key), problem);
-  }
-
- private:
-  std::string source_;
-  std::string path_;
-  int line_;
-  std::vector<Entry> entries_;
-};
-
-// ---------------------------------------------------------------------------------------------------------------
-// Scalars.
-
-bool IsYamlNonFinite(std::string text) {
-  std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (!text.empty() && (text[0] == '+' || text[0] == '-')) text.erase(0, 1);
-  return text == ".inf" || text == ".nan";
-}
-
-// A finite decimal number (std::from_chars: independent of the locale). `key` is the name within `map`, list
-// indices included ("step_m[2]").
-double ReadNumber(const MapReader& map, const std::string& key, const YAML::Node& value, int line) {
-  const std::string path = map.PathOf(key);
-  const int value_line = LineOf(value, line);
-  if (!value.IsScalar()) map.Fail(value_line, path, "must be a number, got " + Describe(value));
-  const std::string& text = value.Scalar();
-  const char* first = text.data();
-  const char* last = first + text.size();
-  if (last - first > 1 && first[0] == '+' && first[1] != '-' && first[1] != '+') ++first;
-  double number = 0.0;
-  const std::from_chars_result result = std::from_chars(first, last, number);
-  if (result.ec == std::errc::result_out_of_range && result.ptr == last) {
-    map.Fail(value_line, path, "is out of the range of a double, got " + Describe(value));
-  }
-  if (IsYamlNonFinite(text) || (result.ec == std::errc() && result.ptr == last && !std::isfinite(number))) {
-    map.Fail(value_line, path, "must be a finite number, got " + Describe(value));
-  }
-  if (result.ec != std::errc() || result.ptr != last) {
-    map.Fail(value_line, path, "must be a number, got " + Describe(value));
-  }
-  return number;
-}
+// Values only plans have.
 
 // A whole decimal number (no fraction, no exponent) within [lowest, highest].
 template <typename Integer>
@@ -222,84 +64,6 @@ Integer ReadInteger(const MapReader& map, const MapReader::Entry& entry, Integer
                  Describe(entry.value));
   }
   return number;
-}
-
-std::string ReadString(const MapReader& map, const MapReader::Entry& entry) {
-  if (!entry.value.IsScalar()) map.Fail(entry, "must be a string, got " + Describe(entry.value));
-  return entry.value.Scalar();
-}
-
-std::string ReadNonEmptyString(const MapReader& map, const MapReader::Entry& entry) {
-  std::string text = ReadString(map, entry);
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos) map.Fail(entry, "must not be empty");
-  return text;
-}
-
-const MapReader::Entry& Required(const MapReader& map, const std::string& key, const std::string& hint) {
-  const MapReader::Entry* entry = map.Find(key);
-  if (entry == nullptr) map.Fail(map.line(), map.PathOf(key), "missing" + (hint.empty() ? "" : "; " + hint));
-  return *entry;
-}
-
-bool ReadBool(const MapReader& map, const MapReader::Entry& entry) {
-  bool value = false;
-  if (!YAML::convert<bool>::decode(entry.value, value)) {
-    map.Fail(entry, "must be true or false, got " + Describe(entry.value));
-  }
-  return value;
-}
-
-// ---------------------------------------------------------------------------------------------------------------
-// Values with units.
-
-std::vector<std::string> Spellings(const std::string& base, const Quantity& quantity) {
-  return {base + "_" + quantity.units[0].suffix, base + "_" + quantity.units[1].suffix};
-}
-
-void AddSpellings(const std::string& base, const Quantity& quantity, std::vector<std::string>* keys) {
-  for (std::string& key : Spellings(base, quantity)) keys->push_back(std::move(key));
-}
-
-struct UnitEntry {
-  const MapReader::Entry* entry;
-  Unit unit;
-};
-
-std::optional<UnitEntry> FindWithUnit(const MapReader& map, const std::string& base, const Quantity& quantity) {
-  const std::vector<std::string> keys = Spellings(base, quantity);
-  const MapReader::Entry* first = map.Find(keys[0]);
-  const MapReader::Entry* second = map.Find(keys[1]);
-  if (first != nullptr && second != nullptr) {
-    const MapReader::Entry* later = first->line > second->line ? first : second;
-    map.Fail(later->line, map.PathOf(later->key), "give either " + keys[0] + " or " + keys[1] + ", not both");
-  }
-  if (first != nullptr) return UnitEntry{first, quantity.units[0]};
-  if (second != nullptr) return UnitEntry{second, quantity.units[1]};
-  return std::nullopt;
-}
-
-double ReadUnitValue(const MapReader& map, const UnitEntry& found) {
-  return found.unit.to_si(ReadNumber(map, found.entry->key, found.entry->value, found.entry->line));
-}
-
-double OptionalQuantity(const MapReader& map, const std::string& base, const Quantity& quantity, double fallback) {
-  const std::optional<UnitEntry> found = FindWithUnit(map, base, quantity);
-  return found ? ReadUnitValue(map, *found) : fallback;
-}
-
-UnitEntry RequiredEntry(const MapReader& map, const std::string& base, const Quantity& quantity,
-                        const std::string& hint = "") {
-  const std::optional<UnitEntry> found = FindWithUnit(map, base, quantity);
-  if (!found) {
-    const std::vector<std::string> keys = Spellings(base, quantity);
-    map.Fail(map.line(), map.PathOf(keys[0]), "missing; give " + keys[0] + " or " + keys[1] + hint);
-  }
-  return *found;
-}
-
-double RequiredQuantity(const MapReader& map, const std::string& base, const Quantity& quantity,
-                        const std::string& hint = "") {
-  return ReadUnitValue(map, RequiredEntry(map, base, quantity, hint));
 }
 
 // A value that must be >= 0 (or > 0 when `positive`); `fallback` when absent (nullopt: required).
@@ -340,13 +104,6 @@ std::string ResolvePath(const std::string& base_folder, const std::string& path)
 
 // ---------------------------------------------------------------------------------------------------------------
 // The parts of a plan.
-
-void ReadSchema(const MapReader& file) {
-  const MapReader::Entry& entry =
-      Required(file, "schema", std::string("a campaign plan starts with 'schema: ") + kSchema + "'");
-  const std::string value = ReadString(file, entry);
-  if (value != kSchema) file.Fail(entry, "is " + Describe(entry.value) + "; this rmc reads '" + kSchema + "'");
-}
 
 void ReadRobot(const MapReader& file, const std::string& base_folder, CampaignPlan* plan) {
   const MapReader::Entry& entry = Required(file, "robot", "give the robot file, relative to the plan's folder");
@@ -608,8 +365,8 @@ void ReadPlacements(const MapReader& file, CampaignPlan* plan) {
 }
 
 CampaignPlan ReadPlan(const std::string& source, const std::string& base_folder, const YAML::Node& root) {
-  const MapReader file(source, "", root, LineOf(root, 1));
-  ReadSchema(file);
+  const MapReader file(source, root, kPlanFile);
+  ReadSchema(file, kPlanFile);
   file.ExpectOnly({"schema", "description", "robot", "tool", "deviations", "noise", "simulation", "placements"});
   CampaignPlan plan;
   if (const MapReader::Entry* description = file.Find("description")) {
@@ -632,87 +389,23 @@ CampaignPlan ReadPlan(const std::string& source, const std::string& base_folder,
   return plan;
 }
 
-// ---------------------------------------------------------------------------------------------------------------
-// Documents and files.
-
-class DocumentStarts : public YAML::EventHandler {
- public:
-  void OnDocumentStart(const YAML::Mark& mark) override { starts.push_back(mark); }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
-  void OnMapEnd() override {}
-
-  std::vector<YAML::Mark> starts;
-};
-
-// Exactly one YAML document, checked without YAML::LoadAll, which never returns on a stray token where a document
-// should begin (jbeder/yaml-cpp#1040): a document that starts where the previous one started is that token.
-void CheckSingleDocument(const std::string& text, const std::string& source) {
-  std::istringstream stream(text);
-  YAML::Parser parser(stream);
-  DocumentStarts documents;
-  while (documents.starts.size() < 3 && parser.HandleNextDocument(documents)) {
-    const std::vector<YAML::Mark>& starts = documents.starts;
-    const std::size_t n = starts.size();
-    if (n >= 2 && starts[n - 1].pos == starts[n - 2].pos) {
-      const YAML::Mark& stuck = starts[n - 1];
-      const std::string token = static_cast<std::size_t>(stuck.pos) < text.size() ? text.substr(stuck.pos, 1) : "";
-      Fail(source, stuck.line + 1, "(syntax)", "not valid YAML: unexpected '" + token + "'");
-    }
-  }
-  if (documents.starts.empty()) {
-    Fail(source, 1, "(file)", std::string("is empty; a campaign plan starts with 'schema: ") + kSchema + "'");
-  }
-  if (documents.starts.size() > 1) {
-    Fail(source, documents.starts[1].line + 1, "(file)", "holds more than one YAML document; a plan is one");
-  }
-}
-
-YAML::Node ParseSingleDocument(const std::string& text, const std::string& source) {
-  YAML::Node root;
-  try {
-    CheckSingleDocument(text, source);
-    root = YAML::Load(text);
-  } catch (const YAML::DeepRecursion& error) {
-    Fail(source, error.mark.line + 1, "(syntax)", "nested more than 500 levels deep");
-  } catch (const YAML::Exception& error) {
-    Fail(source, error.mark.is_null() ? 1 : error.mark.line + 1, "(syntax)", "not valid YAML: " + error.msg);
-  }
-  if (root.IsNull()) {
-    Fail(source, 1, "(file)", std::string("is empty; a campaign plan starts with 'schema: ") + kSchema + "'");
-  }
-  return root;
-}
-
-std::string ReadWholeFile(const std::string& path) {
-  std::error_code error;
-  if (std::filesystem::is_directory(path, error)) Fail(path, 1, "(file)", "is a directory, not a campaign plan");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, 1, "(file)", "cannot be opened");
-  std::string text;
-  char buffer[65536];
-  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
-    if (text.size() > kMaxFileBytes) Fail(path, 1, "(file)", "is larger than 16 MiB, not a campaign plan");
-  }
-  if (in.bad()) Fail(path, 1, "(file)", "cannot be read");
-  return text;
-}
-
 }  // namespace
 
 CampaignPlan ParseCampaignPlan(const std::string& yaml_text, const std::string& source_name,
                                const std::string& base_folder) {
-  return ReadPlan(source_name, base_folder, ParseSingleDocument(yaml_text, source_name));
+  return RethrowAs<CampaignPlanError>(
+      [&] { return ReadPlan(source_name, base_folder, ParseSingleDocument(yaml_text, source_name, kPlanFile)); });
 }
 
 CampaignPlan LoadCampaignPlan(const std::string& path) {
-  const std::string text = ReadWholeFile(path);
+  std::string text;
+  try {
+    text = text_files::ReadWholeFile(path, "campaign plan", kMaxFileBytes);
+  } catch (const text_files::FileReadError& error) {
+    // Only the problem: a plan's message has never named the system's reason ("cannot be opened", where a robot
+    // file says "cannot be opened: No such file or directory").
+    throw CampaignPlanError(path + ":1: (file): " + error.problem());
+  }
   return ParseCampaignPlan(text, path, std::filesystem::path(path).parent_path().string());
 }
 

@@ -111,6 +111,17 @@ PoseError Compare(const Frame<double>& fk, const Frame<double>& target) {
   return error;
 }
 
+// Stable sort of at most 8 items in place: std::stable_sort would take a heap buffer for it.
+template <typename T, typename Less>
+void InsertionSort(T* items, int count, Less less) {
+  for (int k = 1; k < count; ++k) {
+    T item = items[k];
+    int j = k;
+    for (; j > 0 && less(item, items[j - 1]); --j) items[j] = items[j - 1];
+    items[j] = item;
+  }
+}
+
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 using Matrix6 = Eigen::Matrix<double, 6, 6>;
 
@@ -244,24 +255,34 @@ bool InverseKinematics::Impl::ChooseRepresentatives(const JointVector* seed, Joi
   for (int i = 0; i < 6; ++i) {
     const double wrapped = WrapAngle((*q)[i]);
     const JointLimit& limit = limits[i];
-    if (limit.lower <= wrapped && wrapped <= limit.upper && !(seed != nullptr && wide_joint[i])) {
-      (*q)[i] = wrapped;
+    // First choice: the representative nearest the seed for a joint of more than a turn, otherwise the wrapped
+    // angle (a joint of at most one turn has no other representative within its limits). Rounded by hand:
+    // std::round is a library call here.
+    double preferred = wrapped;
+    if (seed != nullptr && wide_joint[i]) {
+      const double turns = std::clamp(((*seed)[i] - wrapped) * (1.0 / kTwoPi), k_lowest[i] - 1.0, k_highest[i] + 1.0);
+      preferred += kTwoPi * static_cast<int>(turns + (turns >= 0.0 ? 0.5 : -0.5));
+    }
+    if (limit.lower <= preferred && preferred <= limit.upper) {
+      (*q)[i] = preferred;
       continue;
     }
-    const double goal = seed != nullptr ? (*seed)[i] : 0.0;
-    double best = wrapped;
-    double best_distance = std::numeric_limits<double>::infinity();
-    for (int k = k_lowest[i]; k <= k_highest[i]; ++k) {
-      const double candidate = wrapped + kTwoPi * k;
-      if (candidate < limit.lower || candidate > limit.upper) continue;
-      const double distance = std::abs(candidate - goal);
-      if (distance < best_distance) {
-        best = candidate;
-        best_distance = distance;
-      }
+    // The turns k that put wrapped + 2 k pi within the limits: k_min .. k_max, found from the few that can.
+    int k_min = k_lowest[i];
+    while (k_min <= k_highest[i] && wrapped + kTwoPi * k_min < limit.lower) ++k_min;
+    int k_max = k_highest[i];
+    while (k_max >= k_min && wrapped + kTwoPi * k_max > limit.upper) --k_max;
+    if (k_min > k_max) {  // no representative within the limits
+      (*q)[i] = wrapped;
+      within = false;
+      continue;
     }
-    within = within && best_distance < std::numeric_limits<double>::infinity();
-    (*q)[i] = best;
+    // The one nearest the seed (|wrapped + 2 k pi - seed| is convex in k, so clamping its unconstrained optimum
+    // is right), or without a seed the one nearest zero.
+    double turns = 0.0;
+    if (seed != nullptr) turns = std::clamp(((*seed)[i] - wrapped) * (1.0 / kTwoPi), k_min - 1.0, k_max + 1.0);
+    const int nearest = static_cast<int>(turns + (turns >= 0.0 ? 0.5 : -0.5));
+    (*q)[i] = wrapped + kTwoPi * std::clamp(nearest, k_min, k_max);
   }
   return within;
 }
@@ -404,7 +425,7 @@ IkResult InverseKinematics::Impl::Solve(const Frame<double>& X_world_tool, const
     if (a.solution.within_limits != b.solution.within_limits) return a.solution.within_limits;
     return a.distance < b.distance;
   };
-  if (seed != nullptr) std::stable_sort(candidates.begin(), candidates.begin() + count, nearer);
+  if (seed != nullptr) InsertionSort(candidates.data(), count, nearer);
 
   // Check each by forward kinematics on the real geometry; refine where that misses the tolerances. A nearest
   // solve stops once it has as many converged solutions within limits as it was asked for.
@@ -484,7 +505,7 @@ IkResult InverseKinematics::Impl::Solve(const Frame<double>& X_world_tool, const
     result.message = std::to_string(kept_count) + " solutions, none within the joint limits";
   }
   if (seed != nullptr) {
-    std::stable_sort(kept.begin(), kept.begin() + kept_count, [&](const Candidate& a, const Candidate& b) {
+    InsertionSort(kept.data(), kept_count, [&](const Candidate& a, const Candidate& b) {
       if (a.solution.converged != b.solution.converged) return a.solution.converged;
       return nearer(a, b);
     });

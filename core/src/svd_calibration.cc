@@ -54,7 +54,8 @@ std::string CheckOptions(const SvdCalibrationOptions& options) {
 // The same requirements as the Ceres path, and one more: the paper's p_C estimate needs each placement's reference
 // image (step 0).
 std::string CheckCampaign(const RobotModel& nominal, const Campaign& campaign) {
-  if (nominal.num_joints() != 6) return "the robot must have 6 joints (it has " + std::to_string(nominal.num_joints()) + ")";
+  if (nominal.num_joints() != 6)
+    return "the robot must have 6 joints (it has " + std::to_string(nominal.num_joints()) + ")";
   if (campaign.ruler.empty() && campaign.absolute.empty()) return "the campaign has no measurements";
   std::vector<int> references(campaign.placements.size(), 0);
   for (size_t i = 0; i < campaign.ruler.size(); ++i) {
@@ -118,9 +119,9 @@ Frame<double> AnchoredRuler(const RulerPlacement& placement, const RulerObservat
   return X;
 }
 
-// d offset / d(local camera position) of ruler_model.h for a camera at local position p (ruler coordinates) looking
-// along v: x and y move the pierce point with the camera, z moves it along the axis, t changes with all three.
-// The same for a change of the axis direction is t times this matrix.
+// d offset / d(camera position in ruler coordinates) of ruler_model.h for a camera looking along v (ruler
+// coordinates): x and y move the pierce point with the camera, z slides it along the axis and changes the distance.
+// A change dv of the axis direction moves the offset by t times this matrix times dv.
 Mat3<double> OffsetPositionDerivative(const Vec3<double>& v) {
   Mat3<double> m = Mat3<double>::Identity();
   m(0, 2) = -v.x() / v.z();
@@ -144,7 +145,7 @@ struct Linearisation {
   Eigen::MatrixXd jacobian;  // d(predicted) / d(geometry at the indices), unweighted
   Eigen::VectorXd error;     // measured - predicted, unweighted
   std::vector<RowBlock> blocks;
-  std::vector<Frame<double>> rulers;  // anchored, one per placement (identity for an unused placement)
+  std::vector<Frame<double>> rulers;  // anchored, one per placement (the nominal pose for an unused placement)
   std::vector<int> reference_of;     // per placement, index into campaign.ruler of its step-0 image, or -1
 };
 
@@ -167,7 +168,8 @@ Linearisation Linearise(const RobotModel& model, const Campaign& campaign, const
 
   // Reference images: the anchored ruler of each placement, and the tool Jacobian there.
   const size_t placements = campaign.placements.size();
-  out.rulers.assign(placements, Frame<double>());
+  out.rulers.clear();
+  for (const RulerPlacement& placement : campaign.placements) out.rulers.push_back(FrameOf(placement.nominal_pose));
   out.reference_of.assign(placements, -1);
   std::vector<Eigen::MatrixXd> reference_pierce_jacobian(placements);  // d(pierce point of image 0) / d(geometry)
   std::vector<Vec3<double>> reference_prediction(placements);
@@ -304,8 +306,8 @@ void Whiten(const RobotModel& model, const Campaign& campaign, Linearisation* sy
     Eigen::MatrixXd covariance(m, m);
     for (size_t a = 0; a < blocks.size(); ++a) {
       for (size_t b = 0; b < blocks.size(); ++b) covariance.block<3, 3>(3 * a, 3 * b) = reference;
-      covariance.block<3, 3>(3 * a, 3 * a) +=
-          OffsetCovariance(kinematics, campaign.ruler[blocks[a]->ruler_observation], X_ruler, placement, campaign.noise);
+      const RulerObservation& image = campaign.ruler[blocks[a]->ruler_observation];
+      covariance.block<3, 3>(3 * a, 3 * a) += OffsetCovariance(kinematics, image, X_ruler, placement, campaign.noise);
     }
     Eigen::MatrixXd J(m, system->jacobian.cols());
     Eigen::VectorXd e(m);
@@ -473,7 +475,8 @@ CalibrationResult CalibrateWithTruncatedSvd(const RobotModel& nominal, const Cam
   }
   result.final_cost = 0.5 * system.error.squaredNorm();
   result.residuals_after = ToStd(system.error);
-  const Eigen::MatrixXd covariance = PseudoInverseCovariance(Columns(system.jacobian, identified), observability_options);
+  const Eigen::MatrixXd covariance =
+      PseudoInverseCovariance(Columns(system.jacobian, identified), observability_options);
   const bool noise_given = HasNoiseModel(campaign);
 
   UnpackGeometry(geometry, &result.calibrated);
