@@ -127,7 +127,8 @@ TEST(CeresCalibration, NoiseFreeDataRecoverEveryIdentifiableParameter) {
     if (!p.identifiable) continue;
     const double true_deviation = truth[p.index] - nominal[p.index];
     const double error = p.estimate - truth[p.index];
-    EXPECT_LE(std::abs(error), 1e-9 * std::abs(true_deviation) + 1e-14) << p.name << " deviation " << true_deviation;
+    // 1e-13 absolute: the rounding floor of a least-squares solve over metre-sized lengths in double.
+    EXPECT_LE(std::abs(error), 1e-9 * std::abs(true_deviation) + 1e-13) << p.name << " deviation " << true_deviation;
     ++checked;
   }
   // 30 candidates (24 DH, 6 tool); 10 are not identifiable from pierce points and distances: the gauge (theta[1],

@@ -198,14 +198,50 @@ Eigen::MatrixXd ProjectOutNuisance(const Eigen::MatrixXd& jacobian, int num_geom
   Eigen::MatrixXd geometry = jacobian.leftCols(num_geometry_columns);
   const int nuisance_columns = static_cast<int>(jacobian.cols()) - num_geometry_columns;
   if (nuisance_columns > 0) {
+    // Each ruler's columns are non-zero only in the rows of its own images, so the projection splits into one small
+    // QR per group of rows that share nuisance columns: linear in the number of placements instead of cubic.
     const Eigen::MatrixXd nuisance = jacobian.rightCols(nuisance_columns);
-    Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(nuisance);
-    qr.setThreshold(1e-12);
-    const int rank = static_cast<int>(qr.rank());
-    // G - Q1 Q1^T G, applied as Householder reflections (no m x m matrix is formed).
-    Eigen::MatrixXd rotated = qr.householderQ().transpose() * geometry;
-    rotated.topRows(rank).setZero();
-    geometry = qr.householderQ() * rotated;
+    std::vector<int> group_of_column(nuisance_columns, -1);
+    std::vector<std::vector<int>> rows_of_group;
+    std::vector<std::vector<int>> columns_of_group;
+    for (int r = 0; r < nuisance.rows(); ++r) {
+      int group = -1;
+      for (int c = 0; c < nuisance_columns && group < 0; ++c)
+        if (nuisance(r, c) != 0.0 && group_of_column[c] >= 0) group = group_of_column[c];
+      bool any = false;
+      for (int c = 0; c < nuisance_columns; ++c) any = any || nuisance(r, c) != 0.0;
+      if (!any) continue;  // a row no ruler coordinate touches (an absolute measurement)
+      if (group < 0) {
+        group = static_cast<int>(rows_of_group.size());
+        rows_of_group.emplace_back();
+        columns_of_group.emplace_back();
+      }
+      rows_of_group[group].push_back(r);
+      for (int c = 0; c < nuisance_columns; ++c) {
+        if (nuisance(r, c) != 0.0 && group_of_column[c] < 0) {
+          group_of_column[c] = group;
+          columns_of_group[group].push_back(c);
+        }
+      }
+    }
+    for (size_t g = 0; g < rows_of_group.size(); ++g) {
+      const std::vector<int>& rows = rows_of_group[g];
+      const std::vector<int>& cols = columns_of_group[g];
+      Eigen::MatrixXd n(rows.size(), cols.size());
+      Eigen::MatrixXd block(rows.size(), geometry.cols());
+      for (size_t i = 0; i < rows.size(); ++i) {
+        for (size_t j = 0; j < cols.size(); ++j) n(i, j) = nuisance(rows[i], cols[j]);
+        block.row(i) = geometry.row(rows[i]);
+      }
+      Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(n);
+      qr.setThreshold(1e-12);
+      const int rank = static_cast<int>(qr.rank());
+      // B - Q1 Q1^T B, applied as Householder reflections (no rows x rows matrix is formed).
+      Eigen::MatrixXd rotated = qr.householderQ().transpose() * block;
+      rotated.topRows(rank).setZero();
+      block = qr.householderQ() * rotated;
+      for (size_t i = 0; i < rows.size(); ++i) geometry.row(rows[i]) = block.row(i);
+    }
   }
   // Same singular values, right singular vectors and column pivots from the small triangular factor: the
   // observability analysis then works on a square matrix the size of the geometry, whatever the campaign's size.
@@ -403,24 +439,37 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
       // 3. Ruler coordinates determined worse than a ruler's placement on the table is known (the geometry that can
       //    be identified being estimated too): held at their first estimate, worst first. Left free they wander
       //    along a direction the data hardly see and drag the geometry with them.
-      while (!nuisance.empty()) {
+      {
         const Eigen::MatrixXd a = with_nuisance(columns);
-        const Eigen::MatrixXd covariance =
-            (a.transpose() * a).ldlt().solve(Eigen::MatrixXd::Identity(a.cols(), a.cols()));
-        size_t worst = nuisance.size();
-        double worst_ratio = 1.0;
-        for (size_t k = 0; k < nuisance.size(); ++k) {
-          const int i = static_cast<int>(columns.size() + k);
-          const double plausible = nuisance[k].coordinate < 3 ? options.plausible_ruler_angle_error_rad
-                                                              : options.plausible_ruler_position_error_m;
-          const double ratio = std::sqrt(std::max(0.0, covariance(i, i))) / plausible;
-          if (!(ratio <= worst_ratio)) {
-            worst_ratio = ratio;
-            worst = k;
+        const Eigen::MatrixXd full_information = a.transpose() * a;
+        const int g = static_cast<int>(columns.size());
+        std::vector<int> kept(nuisance.size());  // positions of the remaining nuisance coordinates in `a`
+        for (size_t k = 0; k < kept.size(); ++k) kept[k] = g + static_cast<int>(k);
+        while (!nuisance.empty()) {
+          std::vector<int> order(g);
+          for (int i = 0; i < g; ++i) order[i] = i;
+          order.insert(order.end(), kept.begin(), kept.end());
+          Eigen::MatrixXd information(order.size(), order.size());
+          for (size_t i = 0; i < order.size(); ++i)
+            for (size_t j = 0; j < order.size(); ++j) information(i, j) = full_information(order[i], order[j]);
+          const Eigen::MatrixXd covariance =
+              information.ldlt().solve(Eigen::MatrixXd::Identity(information.rows(), information.cols()));
+          size_t worst = nuisance.size();
+          double worst_ratio = 1.0;
+          for (size_t k = 0; k < nuisance.size(); ++k) {
+            const int i = g + static_cast<int>(k);
+            const double plausible = nuisance[k].coordinate < 3 ? options.plausible_ruler_angle_error_rad
+                                                                : options.plausible_ruler_position_error_m;
+            const double ratio = std::sqrt(std::max(0.0, covariance(i, i))) / plausible;
+            if (!(ratio <= worst_ratio)) {
+              worst_ratio = ratio;
+              worst = k;
+            }
           }
+          if (worst == nuisance.size()) break;
+          fix_nuisance(worst, " (poorly determined)");
+          kept.erase(kept.begin() + static_cast<long>(worst));
         }
-        if (worst == nuisance.size()) break;
-        fix_nuisance(worst, " (poorly determined)");
       }
 
       // 4. Geometry parameters determined worse than a plausible manufacturing error, worst first.
@@ -481,7 +530,8 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
   // identified directions.
   if (!rulers.empty()) {
     ceres::Solver::Options rulers_only = solver;
-    rulers_only.linear_solver_type = ceres::DENSE_QR;
+    // Block diagonal (one ruler per block): sparse Cholesky (SuiteSparse) stays linear in the placements.
+    rulers_only.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     rulers_only.linear_solver_ordering.reset();
     calibration.problem().SetParameterBlockConstant(calibration.free_values().data());
     ceres::Solver::Summary first;
