@@ -1,12 +1,18 @@
 // Shared helpers of the test programs: the robot files of config/robots and seeded random configurations.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "rmc/core/parameters.h"
+#include "rmc/core/frame.h"
+#include "rmc/core/inverse_kinematics.h"
 #include "rmc/core/robot_file.h"
 #include "rmc/core/robot_model.h"
 
@@ -48,6 +54,36 @@ inline RobotModel PerturbedModel(const RobotModel& model, double size, std::mt19
   RobotModel out = model;
   UnpackGeometry(g, &out);
   return out;
+}
+
+// The Puma 560's flange poses computed by the Robotics Toolbox for Python (tests/data/puma560-fk-reference.csv).
+struct ReferencePose {
+  JointVector q;
+  Frame<double> X;
+};
+
+inline std::vector<ReferencePose> ReadPumaReference() {
+  const std::string path = std::string(RMC_SOURCE_DIR) + "/tests/data/puma560-fk-reference.csv";
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + " cannot be read");
+  std::vector<ReferencePose> poses;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 'q') continue;
+    std::stringstream row(line);
+    std::vector<double> v;
+    std::string cell;
+    while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
+    if (v.size() != 18u) throw std::runtime_error(path + ": a row of " + std::to_string(v.size()) + " values, not 18");
+    ReferencePose pose;
+    std::copy(v.begin(), v.begin() + 6, pose.q.begin());
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) pose.X.R(r, c) = v[6 + 4 * r + c];
+      pose.X.p[r] = v[6 + 4 * r + 3];
+    }
+    poses.push_back(pose);
+  }
+  return poses;
 }
 
 }  // namespace rmc::testing

@@ -22,45 +22,15 @@ constexpr double kSameGeometryTolerance = 1e-12;
 
 double RotationDistance(const Mat3<double>& A, const Mat3<double>& B) { return (A - B).cwiseAbs().maxCoeff(); }
 
-struct ReferencePose {
-  std::vector<double> q;
-  Mat3<double> R;
-  Vec3<double> p;
-};
-
-std::vector<ReferencePose> ReadPumaReference() {
-  std::ifstream in(std::string(RMC_SOURCE_DIR) + "/tests/data/puma560-fk-reference.csv");
-  EXPECT_TRUE(in.good()) << "tests/data/puma560-fk-reference.csv missing";
-  std::vector<ReferencePose> poses;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'q') continue;
-    std::stringstream row(line);
-    std::vector<double> v;
-    std::string cell;
-    while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
-    EXPECT_EQ(v.size(), 18u) << line;
-    if (v.size() != 18u) continue;
-    ReferencePose pose;
-    pose.q.assign(v.begin(), v.begin() + 6);
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) pose.R(r, c) = v[6 + 4 * r + c];
-      pose.p[r] = v[6 + 4 * r + 3];
-    }
-    poses.push_back(pose);
-  }
-  return poses;
-}
-
 TEST(ForwardKinematics, Puma560MatchesRoboticsToolbox) {
   const Kinematics puma(testing::LoadConfigRobot("puma560"));
-  const std::vector<ReferencePose> poses = ReadPumaReference();
+  const std::vector<testing::ReferencePose> poses = testing::ReadPumaReference();
   ASSERT_GE(poses.size(), 20u);
-  for (const ReferencePose& ref : poses) {
+  for (const testing::ReferencePose& ref : poses) {
     const Frame<double> flange = puma.Flange(ref.q.data());
     // The reference is printed with 15 significant digits.
-    EXPECT_LT((flange.p - ref.p).norm(), 1e-12) << "q1 = " << ref.q[0];
-    EXPECT_LT(RotationDistance(flange.R, ref.R), 1e-12) << "q1 = " << ref.q[0];
+    EXPECT_LT((flange.p - ref.X.p).norm(), 1e-12) << "q1 = " << ref.q[0];
+    EXPECT_LT(RotationDistance(flange.R, ref.X.R), 1e-12) << "q1 = " << ref.q[0];
   }
 }
 

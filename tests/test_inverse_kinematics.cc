@@ -343,42 +343,14 @@ TEST(InverseKinematics, BaseAndToolTransformsArePeeledOff) {
 // ---------------------------------------------------------------------------------------------------------------
 // The Robotics Toolbox's Puma 560: poses computed by another program.
 
-struct ReferencePose {
-  JointVector q;
-  Frame<double> X;
-};
-
-std::vector<ReferencePose> ReadPumaReference() {
-  std::ifstream in(std::string(RMC_SOURCE_DIR) + "/tests/data/puma560-fk-reference.csv");
-  EXPECT_TRUE(in.good()) << "tests/data/puma560-fk-reference.csv missing";
-  std::vector<ReferencePose> poses;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.empty() || line[0] == '#' || line[0] == 'q') continue;
-    std::stringstream row(line);
-    std::vector<double> v;
-    std::string cell;
-    while (std::getline(row, cell, ',')) v.push_back(std::stod(cell));
-    if (v.size() != 18u) continue;
-    ReferencePose pose;
-    std::copy(v.begin(), v.begin() + 6, pose.q.begin());
-    for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) pose.X.R(r, c) = v[6 + 4 * r + c];
-      pose.X.p[r] = v[6 + 4 * r + 3];
-    }
-    poses.push_back(pose);
-  }
-  return poses;
-}
-
 TEST(InverseKinematics, Puma560RoboticsToolboxPoses) {
   const RobotModel model = testing::LoadConfigRobot("puma560");
   const Kinematics fk(model);
   const InverseKinematics ik(model);
-  const std::vector<ReferencePose> poses = ReadPumaReference();
+  const std::vector<testing::ReferencePose> poses = testing::ReadPumaReference();
   ASSERT_GE(poses.size(), 20u);
   int generic = 0;
-  for (const ReferencePose& ref : poses) {
+  for (const testing::ReferencePose& ref : poses) {
     const bool singular = std::abs(WristSine(model, ref.q)) < kNearWristSingularity;
     // At the wrist singularity only q4 + q6 is determined: the seed supplies q4.
     const IkResult result = singular ? ik.SolveNearest(ref.X, ref.q) : ik.SolveAll(ref.X);

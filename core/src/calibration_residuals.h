@@ -15,8 +15,6 @@
 
 namespace rmc::internal {
 
-inline constexpr int kMaxGeometrySize = kValuesPerLink * kMaxJoints + 14;
-
 // The full geometry vector from its constant values and the free block the solver moves.
 struct GeometryAssembler {
   ChainLayout layout;

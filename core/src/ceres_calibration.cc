@@ -183,15 +183,6 @@ class CalibrationProblem {
   int num_residuals_ = 0;
 };
 
-std::vector<int> CandidateIndices(const RobotModel& nominal, const CalibrationOptions& options) {
-  if (options.free_parameters.empty()) return ModelParameterIndices(nominal);
-  std::vector<int> indices;
-  for (const std::string& name : options.free_parameters) indices.push_back(FindGeometryIndex(nominal, name));
-  std::sort(indices.begin(), indices.end());
-  indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
-  return indices;
-}
-
 // The geometry columns with everything the nuisance columns can explain removed: what the data tell about the
 // geometry once every ruler pose is free to absorb what it can.
 Eigen::MatrixXd ProjectOutNuisance(const Eigen::MatrixXd& jacobian, int num_geometry_columns) {
@@ -289,37 +280,6 @@ int NumPoses(const Campaign& campaign) {
   return static_cast<int>(campaign.ruler.size() + campaign.absolute.size());
 }
 
-std::string CheckCampaign(const RobotModel& nominal, const Campaign& campaign) {
-  if (nominal.num_joints() != 6) return "the robot must have 6 joints (it has " + std::to_string(nominal.num_joints()) + ")";
-  if (campaign.ruler.empty() && campaign.absolute.empty()) return "the campaign has no measurements";
-  std::vector<bool> has_reference(campaign.placements.size(), false);
-  for (size_t i = 0; i < campaign.ruler.size(); ++i) {
-    const RulerObservation& o = campaign.ruler[i];
-    if (o.placement < 0 || o.placement >= static_cast<int>(campaign.placements.size()))
-      return "ruler observation " + std::to_string(i + 1) + " names placement " + std::to_string(o.placement + 1) +
-             ", which the campaign does not have";
-    for (double v : o.q)
-      if (!std::isfinite(v)) return "ruler observation " + std::to_string(i + 1) + " has a non-finite joint angle";
-    for (double v : o.offset_m)
-      if (!std::isfinite(v)) return "ruler observation " + std::to_string(i + 1) + " has a non-finite offset";
-    if (o.step == 0) has_reference[o.placement] = true;
-  }
-  for (size_t p = 0; p < campaign.placements.size(); ++p) {
-    const bool used = std::any_of(campaign.ruler.begin(), campaign.ruler.end(),
-                                  [&](const RulerObservation& o) { return o.placement == static_cast<int>(p); });
-    if (used && !has_reference[p]) return "placement " + std::to_string(p + 1) + " has no reference image (step 0)";
-    if (!(campaign.placements[p].pitch_m > 0.0)) return "placement " + std::to_string(p + 1) + " has no pitch";
-  }
-  for (size_t i = 0; i < campaign.absolute.size(); ++i) {
-    const AbsoluteObservation& o = campaign.absolute[i];
-    for (double v : o.q)
-      if (!std::isfinite(v)) return "absolute observation " + std::to_string(i + 1) + " has a non-finite joint angle";
-    for (double v : o.position_m)
-      if (!std::isfinite(v)) return "absolute observation " + std::to_string(i + 1) + " has a non-finite position";
-  }
-  return "";
-}
-
 }  // namespace
 
 CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& campaign,
@@ -331,12 +291,16 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
     result.message = "invalid options: " + error;
     return result;
   }
-  error = CheckCampaign(nominal, campaign);
+  error = CheckCalibrationInput(nominal, campaign);
   if (!error.empty()) {
     result.message = error;
     return result;
   }
-  const std::vector<int> candidates = CandidateIndices(nominal, options);
+  const std::vector<int> candidates = CandidateParameterIndices(nominal, options.free_parameters, &error);
+  if (candidates.empty()) {
+    result.message = error.empty() ? "no free parameters" : error;
+    return result;
+  }
   const std::vector<ParameterInfo> info = DescribeGeometry(nominal);
   {
     // Bad input, before any analysis: fewer measurement components than free parameters and ruler poses.

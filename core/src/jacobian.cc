@@ -12,9 +12,6 @@ namespace rmc {
 
 namespace {
 
-// Largest geometry vector: kMaxJoints links plus flange, base and tool.
-constexpr int kMaxGeometry = kValuesPerLink * kMaxJoints + 14;
-
 // One elementary motion as the closed form needs it: a world axis and, for a rotation, a point on it.
 struct ElementaryMotion {
   bool recorded = false;
@@ -25,7 +22,7 @@ struct ElementaryMotion {
 
 struct MotionRecorder {
   static constexpr bool kRecords = true;
-  std::array<ElementaryMotion, kMaxGeometry> motions;
+  std::array<ElementaryMotion, kMaxGeometrySize> motions;
 
   void Rotation(int index, Axis axis, const Frame<double>& before) {
     motions[index] = {true, true, before.R.col(static_cast<int>(axis)), before.p};

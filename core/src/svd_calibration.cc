@@ -40,63 +40,10 @@ Mat3<double> InverseRightJacobian(const Vec3<double>& phi) {
   return J;
 }
 
-std::string PlacementLabel(const Campaign& campaign, int placement) {
-  const std::string& name = campaign.placements[placement].name;
-  return "placement " + std::to_string(placement + 1) + (name.empty() ? "" : " ('" + name + "')");
-}
-
 std::string CheckOptions(const SvdCalibrationOptions& options) {
   if (!(options.relative_cutoff > 0.0 && options.relative_cutoff < 1.0)) return "relative_cutoff must lie in (0, 1)";
   if (options.iterations < 1) return "iterations must be at least 1";
   return "";
-}
-
-// The same requirements as the Ceres path, and one more: the paper's p_C estimate needs each placement's reference
-// image (step 0).
-std::string CheckCampaign(const RobotModel& nominal, const Campaign& campaign) {
-  if (nominal.num_joints() != 6)
-    return "the robot must have 6 joints (it has " + std::to_string(nominal.num_joints()) + ")";
-  if (campaign.ruler.empty() && campaign.absolute.empty()) return "the campaign has no measurements";
-  std::vector<int> references(campaign.placements.size(), 0);
-  for (size_t i = 0; i < campaign.ruler.size(); ++i) {
-    const RulerObservation& o = campaign.ruler[i];
-    if (o.placement < 0 || o.placement >= static_cast<int>(campaign.placements.size()))
-      return "ruler observation " + std::to_string(i + 1) + " names placement " + std::to_string(o.placement + 1) +
-             ", which the campaign does not have";
-    for (double v : o.q)
-      if (!std::isfinite(v)) return "ruler observation " + std::to_string(i + 1) + " has a non-finite joint angle";
-    for (double v : o.offset_m)
-      if (!std::isfinite(v)) return "ruler observation " + std::to_string(i + 1) + " has a non-finite offset";
-    if (o.step == 0) ++references[o.placement];
-  }
-  for (size_t p = 0; p < campaign.placements.size(); ++p) {
-    const bool used = std::any_of(campaign.ruler.begin(), campaign.ruler.end(),
-                                  [&](const RulerObservation& o) { return o.placement == static_cast<int>(p); });
-    if (used && references[p] != 1)
-      return PlacementLabel(campaign, static_cast<int>(p)) + " has " + std::to_string(references[p]) +
-             " reference images (step 0); the relative offsets need exactly one";
-    if (!(campaign.placements[p].pitch_m > 0.0)) return PlacementLabel(campaign, static_cast<int>(p)) + " has no pitch";
-  }
-  for (size_t i = 0; i < campaign.absolute.size(); ++i) {
-    const AbsoluteObservation& o = campaign.absolute[i];
-    for (double v : o.q)
-      if (!std::isfinite(v)) return "absolute observation " + std::to_string(i + 1) + " has a non-finite joint angle";
-    for (double v : o.position_m)
-      if (!std::isfinite(v)) return "absolute observation " + std::to_string(i + 1) + " has a non-finite position";
-    for (double v : o.rpy_rad)
-      if (o.has_orientation && !std::isfinite(v))
-        return "absolute observation " + std::to_string(i + 1) + " has a non-finite orientation";
-  }
-  return "";
-}
-
-std::vector<int> CandidateIndices(const RobotModel& nominal, const SvdCalibrationOptions& options) {
-  if (options.free_parameters.empty()) return ModelParameterIndices(nominal);
-  std::vector<int> indices;
-  for (const std::string& name : options.free_parameters) indices.push_back(FindGeometryIndex(nominal, name));
-  std::sort(indices.begin(), indices.end());
-  indices.erase(std::unique(indices.begin(), indices.end()), indices.end());
-  return indices;
 }
 
 RobotModel WithGeometry(const RobotModel& nominal, const std::vector<double>& geometry) {
@@ -368,7 +315,7 @@ std::vector<double> ToStd(const Eigen::VectorXd& v) { return std::vector<double>
 
 SvdLinearisation LineariseForSvd(const RobotModel& model, const Campaign& campaign, const std::vector<int>& indices) {
   SvdLinearisation out;
-  out.message = CheckCampaign(model, campaign);
+  out.message = CheckCalibrationInput(model, campaign);
   if (!out.message.empty()) return out;
   Linearisation system = Linearise(model, campaign, indices);
   out.ok = system.ok;
@@ -387,12 +334,16 @@ CalibrationResult CalibrateWithTruncatedSvd(const RobotModel& nominal, const Cam
     result.message = "invalid options: " + error;
     return result;
   }
-  error = CheckCampaign(nominal, campaign);
+  error = CheckCalibrationInput(nominal, campaign);
   if (!error.empty()) {
     result.message = error;
     return result;
   }
-  const std::vector<int> candidates = CandidateIndices(nominal, options);
+  const std::vector<int> candidates = CandidateParameterIndices(nominal, options.free_parameters, &error);
+  if (candidates.empty()) {
+    result.message = error.empty() ? "no free parameters" : error;
+    return result;
+  }
   const std::vector<ParameterInfo> info = DescribeGeometry(nominal);
   const int num_poses = static_cast<int>(campaign.ruler.size() + campaign.absolute.size());
   const int rows = CountRows(campaign);

@@ -98,4 +98,16 @@ struct CalibrationResult {
 // Index into `parameters` of the named parameter, or -1.
 int FindEstimate(const CalibrationResult& result, const std::string& name);
 
+// What both solvers require of their input; empty when it is usable, otherwise what is wrong (a 6-joint robot,
+// measurements, known placements with a pitch and exactly one reference image each, finite numbers).
+std::string CheckCalibrationInput(const RobotModel& nominal, const Campaign& campaign);
+
+// Geometry indices of the named parameters, sorted and without repeats; the model's parameterisation when `names`
+// is empty. An unknown name leaves the result empty and says so in *error.
+std::vector<int> CandidateParameterIndices(const RobotModel& nominal, const std::vector<std::string>& names,
+                                           std::string* error);
+
+// "placement 2 ('hole-2')", for messages.
+std::string PlacementLabel(const Campaign& campaign, int placement);
+
 }  // namespace rmc

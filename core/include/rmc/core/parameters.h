@@ -29,6 +29,8 @@ enum class LinkValue { kThetaOffset = 0, kD = 1, kA = 2, kAlpha = 3, kBeta = 4 }
 inline constexpr int kValuesPerLink = 5;
 
 inline int GeometrySize(int num_joints) { return kValuesPerLink * num_joints + 14; }
+// The largest geometry vector (kMaxJoints links): fixed-size scratch arrays use it.
+inline constexpr int kMaxGeometrySize = kValuesPerLink * kMaxJoints + 14;
 inline int LinkValueIndex(int link, LinkValue value) { return kValuesPerLink * link + static_cast<int>(value); }
 inline int FlangeAIndex(int num_joints) { return kValuesPerLink * num_joints; }
 inline int FlangeAlphaIndex(int num_joints) { return kValuesPerLink * num_joints + 1; }
