@@ -12,5 +12,6 @@ foreach(source ${RMC_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     RMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RMC_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  # A test that GTEST_SKIP()s (the lab bridge on a host without a multicast route) shows as skipped, not passed.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()

@@ -61,7 +61,7 @@ void WriteText(const fs::path& path, const std::string& text) {
 class ToolsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    for (const char* tool : {"rmc-sim", "rmc-solve", "rmc-kin"}) {
+    for (const char* tool : {"rmc-sim", "rmc-solve", "rmc-kin", "rmc-design"}) {
       ASSERT_TRUE(fs::exists(kToolsDir + "/" + tool))
           << kToolsDir << "/" << tool << " is missing: build the tools first (ninja, or ninja " << tool
           << "); the full build builds them before ctest runs";
@@ -308,6 +308,42 @@ TEST_F(ToolsTest, SolveRefusesMismatchedOrUnknownInput) {
   const Outcome same = Run("rmc-sim", {kLabPlan, "--out", "x.csv", "--truth", "./x.csv"});
   EXPECT_EQ(same.exit_code, 2);
   EXPECT_THAT(same.err, HasSubstr("same file"));
+}
+
+// rmc-design: a plan of chosen placements that rmc-sim simulates, figures that agree with the table, and bad
+// input refused before anything is simulated or written.
+TEST_F(ToolsTest, DesignWritesAPlanOfTheChosenPlacementsThatSimulates) {
+  const Outcome design = Run("rmc-design", {kLabPlan, "--choose", "4", "--camera-rolls-deg", "0,90", "--rise-steps",
+                                            "10", "--out", "chosen.yaml", "--json"});
+  ASSERT_EQ(design.exit_code, 0) << design.err;
+  const nlohmann::json j = nlohmann::json::parse(design.out);
+  // 3 placements x 2 rolls x (the line + a rise line).
+  EXPECT_EQ(j["candidates"], 12);
+  ASSERT_EQ(j["chosen"].size(), 4u);
+  // Each pick adds information: the predicted error never grows.
+  for (size_t k = 1; k < 4; ++k) {
+    EXPECT_LE(j["chosen"][k]["predicted_rms_m"].get<double>(), j["chosen"][k - 1]["predicted_rms_m"].get<double>());
+  }
+  const Outcome sim = Run("rmc-sim", {"chosen.yaml", "--out", "c.csv", "--truth", "t.csv", "--json"});
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const nlohmann::json summary = nlohmann::json::parse(sim.out);
+  ASSERT_EQ(summary["placements"].size(), 4u);
+  for (size_t k = 0; k < 4; ++k) EXPECT_EQ(summary["placements"][k]["name"], j["chosen"][k]["name"]);
+}
+
+TEST_F(ToolsTest, DesignRefusesBadInputAndWritesNothing) {
+  for (const std::vector<std::string>& arguments :
+       std::vector<std::vector<std::string>>{{kLabPlan, "--choose", "0", "--out", "x.yaml"},
+                                             {kLabPlan, "--choose", "2", "--objective", "best", "--out", "x.yaml"},
+                                             {kLabPlan, "--choose", "2", "--pivot-steps", "-1", "--out", "x.yaml"},
+                                             {kLabPlan, "--choose", "2", "--camera-rolls-deg", "nan", "--out", "x.yaml"},
+                                             {kLabPlan, "--choose", "2", "--out", "no-such-folder/x.yaml"},
+                                             {"missing.yaml", "--choose", "2", "--out", "x.yaml"}}) {
+    const Outcome design = Run("rmc-design", arguments);
+    EXPECT_EQ(design.exit_code, 2) << arguments[2] << " " << arguments[3] << ": " << design.err;
+    EXPECT_THAT(design.err, HasSubstr("rmc-design: "));
+    EXPECT_FALSE(fs::exists(dir_ / "x.yaml"));
+  }
 }
 
 }  // namespace

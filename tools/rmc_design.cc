@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <sstream>
@@ -151,6 +152,19 @@ void CheckOptions(const Options& options) {
   if (options.rise_steps < 0) throw BadInput("--rise-steps must be 0 or more");
   if (!(options.rise_step_mm > 0.0)) throw BadInput("--rise-step-mm must be positive");
   if (options.validation < 1) throw BadInput("--validation must be at least 1");
+  for (int step : options.pivot_steps) {
+    if (step < 0) throw BadInput("--pivot-steps: " + std::to_string(step) + " is not a step of a line");
+  }
+  // An output that cannot be written is better found before the candidates are simulated than after.
+  if (!options.out_path.empty()) {
+    std::filesystem::path folder = std::filesystem::path(options.out_path).parent_path();
+    if (folder.empty()) folder = ".";
+    std::error_code error;
+    if (!std::filesystem::is_directory(folder, error)) {
+      throw BadInput("--out " + options.out_path + ": the folder '" + folder.string() + "' does not exist");
+    }
+    if (std::filesystem::is_directory(options.out_path, error)) throw BadInput("--out " + options.out_path + ": is a folder");
+  }
   for (const std::vector<double>* list : {&options.camera_rolls_deg, &options.tilts_deg, &options.pivot_tilts_deg}) {
     for (double v : *list) {
       if (!std::isfinite(v)) throw BadInput("a variation angle is not a finite number");
@@ -291,7 +305,7 @@ int Main(int argc, char** argv) {
   app.add_option("--tilts-deg", options.tilts_deg,
                  "camera tilts at the taught pose, deg; each t gives four candidates (+-t about x and y), 0 the "
                  "perpendicular camera (default 0)")->delimiter(',');
-  app.add_option("--pivot-steps", options.pivot_steps, "steps to pivot about (default: each placement's own)")
+  app.add_option("--pivot-steps", options.pivot_steps, "steps to pivot about (default: each placement's own; a step beyond a placement's line is left out for it)")
       ->delimiter(',');
   app.add_option("--pivot-tilts-deg", options.pivot_tilts_deg,
                  "replace each placement's pivot turns by the standard set with these tilts, deg")->delimiter(',');

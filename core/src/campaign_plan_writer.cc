@@ -63,8 +63,13 @@ void SavePlanWithPlacements(const std::string& source_plan_path, const std::vect
   LoadCampaignPlan(source_plan_path);
   const std::string text = text_files::ReadWholeFile(source_plan_path, "campaign plan", 1 << 24);
   YAML::Node root = YAML::Load(text);
-  const fs::path source_folder = fs::path(source_plan_path).parent_path();
-  const fs::path out_folder = fs::path(out_path).parent_path();
+  // A bare file name is in the current folder (its parent_path is empty, which fs::absolute refuses).
+  auto folder_of = [](const std::string& path) {
+    const fs::path parent = fs::path(path).parent_path();
+    return parent.empty() ? fs::path(".") : parent;
+  };
+  const fs::path source_folder = folder_of(source_plan_path);
+  const fs::path out_folder = folder_of(out_path);
   root["robot"] = Rebased(root["robot"].as<std::string>(), source_folder, out_folder);
   if (root["deviations"] && root["deviations"]["table"]) {
     root["deviations"]["table"] = Rebased(root["deviations"]["table"].as<std::string>(), source_folder, out_folder);

@@ -113,11 +113,12 @@ DesignFigures DesignEvaluator::Figures(const Eigen::MatrixXd& information) const
   const Eigen::MatrixXd regularised = scaled + Eigen::MatrixXd::Identity(n, n);
   const Eigen::LLT<Eigen::MatrixXd> llt(regularised);
   DesignFigures figures;
-  // Rank from the scaled information's eigenvalues, with the observability analysis' default cut-off on singular
-  // values (1e-10 of the largest), squared for the information.
+  // Rank from the scaled information's eigenvalues. They carry rounding of about 1e-16 of the largest, so the
+  // observability analysis' cut-off on singular values (1e-10, i.e. 1e-20 on eigenvalues) cannot be resolved
+  // here: directions with singular values below 1e-6 of the largest (eigenvalues below 1e-12) count as unseen.
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(scaled, Eigen::EigenvaluesOnly);
   const double largest = eigen.eigenvalues().maxCoeff();
-  for (int k = 0; k < n; ++k) figures.rank += eigen.eigenvalues()[k] > 1e-20 * largest && largest > 0.0 ? 1 : 0;
+  for (int k = 0; k < n; ++k) figures.rank += largest > 0.0 && eigen.eigenvalues()[k] > 1e-12 * largest ? 1 : 0;
   const Eigen::MatrixXd L = llt.matrixL();
   figures.d_optimality = 2.0 * L.diagonal().array().log().sum() / n;
   const Eigen::MatrixXd covariance =

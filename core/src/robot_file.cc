@@ -341,12 +341,7 @@ RobotModel ParseRobotYaml(const std::string& yaml_text, const std::string& sourc
 }
 
 RobotModel LoadRobotFile(const std::string& path) {
-  std::string text;
-  try {
-    text = text_files::ReadWholeFile(path, "robot file", kMaxFileBytes);
-  } catch (const text_files::FileReadError& error) {
-    throw RobotFileError(path + ":1: (file): " + error.what());
-  }
+  const std::string text = text_files::ReadWholeFileOrThrow<RobotFileError>(path, "robot file", kMaxFileBytes);
   return ParseRobotYaml(text, path);
 }
 

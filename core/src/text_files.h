@@ -27,6 +27,17 @@ class FileReadError : public std::runtime_error {
 // `max_bytes` are refused, so that a mistaken path such as /dev/zero does not read forever. Throws FileReadError.
 std::string ReadWholeFile(const std::string& path, const std::string& noun, std::size_t max_bytes);
 
+// ReadWholeFile with its failure thrown as the format's own `Error`: "PATH:1: (file): problem: reason", the first
+// line of every reader's messages.
+template <typename Error>
+std::string ReadWholeFileOrThrow(const std::string& path, const std::string& noun, std::size_t max_bytes) {
+  try {
+    return ReadWholeFile(path, noun, max_bytes);
+  } catch (const FileReadError& error) {
+    throw Error(path + ":1: (file): " + error.what());
+  }
+}
+
 // Throws std::runtime_error("cannot save NOUN 'PATH': PROBLEM"), the one message shape of every failed save.
 [[noreturn]] void FailSave(const std::string& noun, const std::string& path, const std::string& problem);
 

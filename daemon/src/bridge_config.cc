@@ -114,12 +114,8 @@ BridgeConfig ParseBridgeConfig(const std::string& yaml_text, const std::string& 
 }
 
 BridgeConfig LoadBridgeConfig(const std::string& path) {
-  std::string text;
-  try {
-    text = text_files::ReadWholeFile(path, "a465-bridge configuration", kMaxFileBytes);
-  } catch (const text_files::FileReadError& error) {
-    throw BridgeConfigError(path + ":1: (file): " + error.what());
-  }
+  const std::string text =
+      text_files::ReadWholeFileOrThrow<BridgeConfigError>(path, "a465-bridge configuration", kMaxFileBytes);
   return ParseBridgeConfig(text, path);
 }
 

@@ -282,12 +282,7 @@ CameraFile ParseCameraYaml(const std::string& yaml_text, const std::string& sour
 }
 
 CameraFile ReadCameraFile(const std::string& path) {
-  std::string text;
-  try {
-    text = text_files::ReadWholeFile(path, "camera file", kMaxFileBytes);
-  } catch (const text_files::FileReadError& error) {
-    throw CameraFileError(path + ":1: (file): " + error.what());
-  }
+  const std::string text = text_files::ReadWholeFileOrThrow<CameraFileError>(path, "camera file", kMaxFileBytes);
   return ParseCameraYaml(text, path);
 }
 

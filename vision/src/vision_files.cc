@@ -159,11 +159,7 @@ DisplacementSensor ReadSensor(const std::string& source, const YAML::Node& root)
 
 // The whole of `path`, with a problem reading it reported like a problem in it.
 std::string ReadFileText(const std::string& path, const char* noun) {
-  try {
-    return text_files::ReadWholeFile(path, noun, kMaxFileBytes);
-  } catch (const text_files::FileReadError& error) {
-    throw VisionFileError(path + ":1: (file): " + error.what());
-  }
+  return text_files::ReadWholeFileOrThrow<VisionFileError>(path, noun, kMaxFileBytes);
 }
 
 }  // namespace

@@ -82,8 +82,7 @@ class DesignEvaluator {
   const std::vector<int>& parameter_indices() const { return indices_; }
   const std::vector<std::string>& parameter_names() const { return names_; }
   const std::vector<ParameterUnit>& parameter_units() const { return units_; }
-  const Eigen::MatrixXd& accuracy_matrix() const { return accuracy_; }
-  const Eigen::VectorXd& plausible() const { return plausible_; }
+  const Eigen::VectorXd& plausible() const { return plausible_; }  // D, SI
 
  private:
   RobotModel nominal_;
