@@ -27,3 +27,10 @@ function(rmc_lab_test_dependencies)
   endif()
 endfunction()
 cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL rmc_lab_test_dependencies)
+
+# rmcd (the calibration daemon) and rmc-labsim (the lab simulator) have folders of their own.
+foreach(program rmcd labsim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${program}/CMakeLists.txt)
+    add_subdirectory(${program})
+  endif()
+endforeach()

@@ -8,6 +8,13 @@ foreach(source ${RMC_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE rmc::core
     $<TARGET_NAME_IF_EXISTS:rmc_vision> $<TARGET_NAME_IF_EXISTS:rmc_lab>
     GTest::gtest GTest::gtest_main GTest::gmock rmc_build_flags)
+  # The libraries of the programs (the daemon, the lab simulator, the report, the exports) link only into the tests
+  # named after them (test_rmcd_*.cc, test_labsim_*.cc, ...), so each program's tests build on their own.
+  foreach(prefix rmcd labsim report exports)
+    if(name MATCHES "^test_${prefix}" AND TARGET rmc_${prefix})
+      target_link_libraries(${name} PRIVATE rmc_${prefix})
+    endif()
+  endforeach()
   # Tests find robot files and reference tables through these, wherever the build folder is.
   target_compile_definitions(${name} PRIVATE
     RMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

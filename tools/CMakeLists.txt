@@ -1,3 +1,11 @@
+# Libraries the tools share with the daemon: the calibration report (HTML + SVG) and the exports (URDF, DH tables,
+# RAPL-3 programs). Added first, so that the tools below can link them.
+foreach(library report exports)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${library}/CMakeLists.txt)
+    add_subdirectory(${library})
+  endif()
+endforeach()
+
 add_executable(rmc-kin rmc_kin.cc)
 target_link_libraries(rmc-kin PRIVATE rmc::core CLI11::CLI11 nlohmann_json::nlohmann_json rmc_build_flags)
 

@@ -46,14 +46,76 @@ std::string PlacementLabel(const RulerPlacement& placement, size_t index) {
 
 }  // namespace
 
+JointVector TaughtJoints(const RobotModel& actual, const RulerPlacement& placement, const Frame<double>& X_world_ruler,
+                         const JointVector& teach_posture, const std::string& label) {
+  const InverseKinematics ik_actual(actual);
+  const IkResult taught = ik_actual.SolveNearest(TaughtCameraPose(placement, X_world_ruler), teach_posture);
+  if (taught.status != IkStatus::kOk) {
+    throw std::runtime_error(label + ": the taught pose cannot be reached: " + taught.message);
+  }
+  return taught.solutions[0].q;
+}
+
+std::vector<JointVector> CommandedRulerPath(const RobotModel& nominal, const RulerPlacement& placement,
+                                            const JointVector& q0, const std::string& label) {
+  const Kinematics fk_nominal(nominal);
+  const InverseKinematics ik_nominal(nominal);
+  // The controller's straight line, along the nominal ruler direction, at constant orientation.
+  const Frame<double> X_controller_0 = fk_nominal.Tool(q0.data());
+  const Mat3<double> R_nominal_ruler = FrameOf(placement.nominal_pose).R;
+  const Vec3<double> step_world =
+      R_nominal_ruler * Vec3<double>(placement.step_m[0], placement.step_m[1], placement.step_m[2]);
+  if (placement.pivot_step < 0 || placement.pivot_step > placement.steps) {
+    throw std::runtime_error(label + ": pivot_step " + std::to_string(placement.pivot_step) + " is not a step of the line");
+  }
+  std::vector<Frame<double>> targets;
+  for (int k = 1; k <= placement.steps; ++k) {
+    Frame<double> target = X_controller_0;
+    target.p += static_cast<double>(k) * step_world;
+    targets.push_back(target);
+  }
+  // Turns about the pivot on the optical axis at the standoff, as the controller commands them.
+  for (const std::array<double, 3>& turn : placement.pivot_turns_rad) {
+    Frame<double> pivot;
+    pivot.p = Vec3<double>(0.0, 0.0, placement.standoff_m);
+    Frame<double> rotation;
+    rotation.RotateLocal(Axis::kZ, MakeCosSin(turn[0]));
+    rotation.RotateLocal(Axis::kX, MakeCosSin(turn[1]));
+    rotation.RotateLocal(Axis::kY, MakeCosSin(turn[2]));
+    Frame<double> X_controller_pivot = X_controller_0;
+    X_controller_pivot.p += static_cast<double>(placement.pivot_step) * step_world;
+    targets.push_back(X_controller_pivot * pivot * rotation * pivot.Inverse());
+  }
+  const std::vector<IkResult> path = ik_nominal.SolvePath(targets, q0);
+  std::vector<JointVector> commanded = {q0};
+  for (size_t k = 0; k < targets.size(); ++k) {
+    if (k >= path.size() || path[k].status != IkStatus::kOk) {
+      throw std::runtime_error(label + ", step " + std::to_string(k + 1) + ": the commanded pose cannot be reached" +
+                               (k < path.size() ? ": " + path[k].message : ""));
+    }
+    // A straight-line step moves every joint a little; a jump means the inverse kinematics changed branch (a joint
+    // limit or a singularity on the line), which a real controller would refuse rather than perform.
+    const bool on_line = static_cast<int>(k) < placement.steps;
+    if (on_line) {
+      for (int j = 0; j < 6; ++j) {
+        const double jump = std::abs(path[k].solutions[0].q[j] - commanded.back()[j]);
+        if (jump > kMaxJointChangePerStep) {
+          throw std::runtime_error(label + ", step " + std::to_string(k + 1) + ": joint " + std::to_string(j + 1) +
+                                   " would jump by " + std::to_string(jump) +
+                                   " rad: the line leaves the taught branch (a joint limit or singularity)");
+        }
+      }
+    }
+    commanded.push_back(path[k].solutions[0].q);
+  }
+  return commanded;
+}
+
 SimulatedCampaign SimulateRulerCampaign(const RobotModel& nominal, const RobotModel& actual,
                                         const std::vector<RulerPlacement>& placements,
                                         const SimulationOptions& options) {
   std::mt19937_64 rng(options.seed);
-  const Kinematics fk_nominal(nominal);
   const Kinematics fk_actual(actual);
-  const InverseKinematics ik_nominal(nominal);
-  const InverseKinematics ik_actual(actual);
   std::normal_distribution<double> unit(0.0, 1.0);
 
   SimulatedCampaign out;
@@ -68,60 +130,9 @@ SimulatedCampaign SimulateRulerCampaign(const RobotModel& nominal, const RobotMo
     const Frame<double> X_world_ruler = FrameOf(true_pose);
 
     // 2. Teaching: the real camera centred on graduation 0.
-    const IkResult taught = ik_actual.SolveNearest(TaughtCameraPose(placement, X_world_ruler), options.teach_posture);
-    if (taught.status != IkStatus::kOk) {
-      throw std::runtime_error(label + ": the taught pose cannot be reached: " + taught.message);
-    }
-    const JointVector q0 = taught.solutions[0].q;
-
-    // 3. The controller's straight line, along the nominal ruler direction, at constant orientation.
-    const Frame<double> X_controller_0 = fk_nominal.Tool(q0.data());
-    const Mat3<double> R_nominal_ruler = FrameOf(placement.nominal_pose).R;
-    const Vec3<double> step_world =
-        R_nominal_ruler * Vec3<double>(placement.step_m[0], placement.step_m[1], placement.step_m[2]);
-    if (placement.pivot_step < 0 || placement.pivot_step > placement.steps) {
-      throw std::runtime_error(label + ": pivot_step " + std::to_string(placement.pivot_step) + " is not a step of the line");
-    }
-    std::vector<Frame<double>> targets;
-    for (int k = 1; k <= placement.steps; ++k) {
-      Frame<double> target = X_controller_0;
-      target.p += static_cast<double>(k) * step_world;
-      targets.push_back(target);
-    }
-    // Turns about the pivot on the optical axis at the standoff, as the controller commands them.
-    for (const std::array<double, 3>& turn : placement.pivot_turns_rad) {
-      Frame<double> pivot;
-      pivot.p = Vec3<double>(0.0, 0.0, placement.standoff_m);
-      Frame<double> rotation;
-      rotation.RotateLocal(Axis::kZ, MakeCosSin(turn[0]));
-      rotation.RotateLocal(Axis::kX, MakeCosSin(turn[1]));
-      rotation.RotateLocal(Axis::kY, MakeCosSin(turn[2]));
-      Frame<double> X_controller_pivot = X_controller_0;
-      X_controller_pivot.p += static_cast<double>(placement.pivot_step) * step_world;
-      targets.push_back(X_controller_pivot * pivot * rotation * pivot.Inverse());
-    }
-    const std::vector<IkResult> path = ik_nominal.SolvePath(targets, q0);
-    std::vector<JointVector> commanded = {q0};
-    for (size_t k = 0; k < targets.size(); ++k) {
-      if (k >= path.size() || path[k].status != IkStatus::kOk) {
-        throw std::runtime_error(label + ", step " + std::to_string(k + 1) + ": the commanded pose cannot be reached" +
-                                 (k < path.size() ? ": " + path[k].message : ""));
-      }
-      // A straight-line step moves every joint a little; a jump means the inverse kinematics changed branch (a joint
-      // limit or a singularity on the line), which a real controller would refuse rather than perform.
-      const bool on_line = static_cast<int>(k) < placement.steps;
-      if (on_line) {
-        for (int j = 0; j < 6; ++j) {
-          const double jump = std::abs(path[k].solutions[0].q[j] - commanded.back()[j]);
-          if (jump > kMaxJointChangePerStep) {
-            throw std::runtime_error(label + ", step " + std::to_string(k + 1) + ": joint " + std::to_string(j + 1) +
-                                     " would jump by " + std::to_string(jump) +
-                                     " rad: the line leaves the taught branch (a joint limit or singularity)");
-          }
-        }
-      }
-      commanded.push_back(path[k].solutions[0].q);
-    }
+    const JointVector q0 = TaughtJoints(actual, placement, X_world_ruler, options.teach_posture, label);
+    // 3. The controller's steps from there.
+    const std::vector<JointVector> commanded = CommandedRulerPath(nominal, placement, q0, label);
 
     // 4. Where the real robot goes and what the measurement head sees there.
     for (size_t k = 0; k < commanded.size(); ++k) {

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "rmc/core/campaign.h"
@@ -34,6 +35,18 @@ struct SimulatedCampaign {
   Campaign campaign;
   std::vector<RigidTransformParameters> true_ruler_poses;  // one per placement
 };
+
+// Teaching (step 2 above): the joint angles at which the robot `actual` has the camera at the placement's taught pose
+// over a ruler at X_world_ruler, the inverse-kinematics solution nearest teach_posture. Throws std::runtime_error
+// starting with `label` when the pose cannot be reached.
+JointVector TaughtJoints(const RobotModel& actual, const RulerPlacement& placement, const Frame<double>& X_world_ruler,
+                         const JointVector& teach_posture, const std::string& label);
+
+// The controller's joint angles of every image of a placement (step 3 above), from the taught angles q0: q0 itself,
+// one per step along the line, one per pivot turn; by the nominal inverse kinematics, as the lab daemon commands
+// them. Throws std::runtime_error starting with `label` when a step cannot be reached or would leave the branch.
+std::vector<JointVector> CommandedRulerPath(const RobotModel& nominal, const RulerPlacement& placement,
+                                            const JointVector& q0, const std::string& label);
 
 // Throws std::runtime_error naming the placement (and step) when a taught pose or a commanded step cannot be
 // reached within the joint limits.
