@@ -34,3 +34,6 @@ endif()
 if(RMC_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# cmake --install, find_package(rmc), cpack -G DEB (docs/install.md).
+include(RmcInstall)

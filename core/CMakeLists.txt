@@ -2,7 +2,7 @@
 file(GLOB RMC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(rmc_core ${RMC_CORE_SOURCES})
 add_library(rmc::core ALIAS rmc_core)
-target_include_directories(rmc_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rmc_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(rmc_core
   PUBLIC Eigen3::Eigen Ceres::ceres yaml-cpp
   PRIVATE rmc_build_flags PkgConfig::SLEEF)

@@ -1,3 +1,6 @@
+# Every program prints the project's version with --version (tools/cli_common.h).
+add_compile_definitions(RMC_VERSION="${PROJECT_VERSION}")
+
 # The lab library (rmc_lab, rmc::lab): the A465 controller protocol over a serial line, the controller session,
 # the C500C emulator on a pseudo-terminal, and LCM message helpers. Programs of the lab system (a465-bridge, later
 # rmcd and rmc-labsim) are built here too.
@@ -5,7 +8,7 @@ file(GLOB RMC_LAB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc
 list(FILTER RMC_LAB_SOURCES EXCLUDE REGEX "_main\\.cc$")
 add_library(rmc_lab ${RMC_LAB_SOURCES})
 add_library(rmc::lab ALIAS rmc_lab)
-target_include_directories(rmc_lab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rmc_lab PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 find_package(Threads REQUIRED)
 target_link_libraries(rmc_lab
   PUBLIC rmc::core rmc::lcmtypes Threads::Threads

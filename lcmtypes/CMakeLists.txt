@@ -49,7 +49,7 @@ add_library(rmc_lcmtypes INTERFACE)
 add_library(rmc::lcmtypes ALIAS rmc_lcmtypes)
 add_dependencies(rmc_lcmtypes rmc_lcmtypes_cpp)
 # SYSTEM: the generated code uses C-style casts, which our warning flags would turn into errors.
-target_include_directories(rmc_lcmtypes SYSTEM INTERFACE ${cpp_dir})
+target_include_directories(rmc_lcmtypes SYSTEM INTERFACE $<BUILD_INTERFACE:${cpp_dir}> $<INSTALL_INTERFACE:include>)
 target_link_libraries(rmc_lcmtypes INTERFACE PkgConfig::LCM)
 
 # ---- Java: a jar for lcm-spy, and the rmc-spy launcher (only with a JDK) -------------------------------------------

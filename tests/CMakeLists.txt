@@ -19,6 +19,25 @@ foreach(source ${RMC_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     RMC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RMC_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  # Programs whose tests take minutes of numbers, not of memory handling (the lab end to end, the 50-seed
+  # consistency of the covariance): label "long", which the sanitizer pass of scripts/test leaves to the Release pass.
+  set(labels short)
+  if(name MATCHES "^test_(rmcd_end_to_end|calibration_consistency)$")
+    set(labels long)
+  endif()
   # A test that GTEST_SKIP()s (the lab bridge on a host without a multicast route) shows as skipped, not passed.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${labels}
+    SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
+
+# The end-to-end test runs the lab's programs through scripts/simulated-lab: build them first.
+if(TARGET test_rmcd_end_to_end)
+  add_dependencies(test_rmcd_end_to_end rmc-labsim a465-bridge rmcd rmc-status rmc-solve)
+endif()
+
+# The installation, find_package(rmc) and the Debian package (scripts/check-package, docs/install.md). Not in the
+# sanitizer build: its programs need the sanitizer runtimes, which a package does not declare.
+if(NOT RMC_SANITIZE)
+  add_test(NAME package_install_and_deb COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-package ${PROJECT_BINARY_DIR})
+  set_tests_properties(package_install_and_deb PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
+endif()

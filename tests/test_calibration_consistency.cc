@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,15 @@
 namespace rmc {
 namespace {
 
+// The seeds: 5000 .. 5049 unless RMC_CONSISTENCY_SEEDS=N and RMC_CONSISTENCY_FIRST_SEED=S ask for others (how the
+// figures of docs/calibration.md over 450 seeds were measured).
 constexpr int kSeeds = 50;
+constexpr uint64_t kFirstSeed = 5000;
+
+int EnvironmentOr(const char* name, int fallback) {
+  const char* value = std::getenv(name);
+  return value != nullptr ? std::atoi(value) : fallback;
+}
 
 // Quantile of the chi-square distribution with `dof` degrees of freedom at the standard normal quantile z
 // (Wilson and Hilferty's approximation, within a fraction of a percent for hundreds of degrees of freedom).
@@ -86,30 +95,31 @@ SeedOutcome RunSeed(const CampaignPlan& plan, uint64_t seed) {
   return out;
 }
 
-TEST(CalibrationConsistency, FiftySeedsOfThePlannedA465CampaignAreNotOptimisticAndReachTheRepeatability) {
+TEST(CalibrationConsistency, FiftySeedsOfThePlannedA465CampaignAreConsistentWithTheCovarianceAndReachTheRepeatability) {
   const CampaignPlan plan = LoadCampaignPlan(std::string(RMC_SOURCE_DIR) + "/config/campaigns/a465_planned.yaml");
   double nees = 0.0;
   int dof = 0;
   std::vector<double> rms;
-  const int seeds = kSeeds;
+  const int seeds = EnvironmentOr("RMC_CONSISTENCY_SEEDS", kSeeds);
+  const uint64_t base = static_cast<uint64_t>(EnvironmentOr("RMC_CONSISTENCY_FIRST_SEED", kFirstSeed));
   for (int s = 0; s < seeds; ++s) {
-    const SeedOutcome outcome = RunSeed(plan, 5000 + static_cast<uint64_t>(s));
+    const SeedOutcome outcome = RunSeed(plan, base + static_cast<uint64_t>(s));
     nees += outcome.nees;
     dof += outcome.dof;
     rms.push_back(outcome.validation_rms_m);
   }
   // The sum of independent NEES values is chi-square with the summed degrees of freedom when the covariance is
-  // right: inside its two-sided 95 % band. Measured: 0.89 per degree of freedom on these seeds, 0.92 on 100,
-  // 1.03 on another 50 (docs/calibration.md): the reported covariance is a few per cent conservative, below the
-  // band's lower edge, and the cause is not found yet. Asserted: never optimistic (the upper edge: errors are not
-  // larger than reported, which a user relies on), and not more than 20 % conservative.
+  // right. Its two-sided 95 % band is missed by one block of seeds in twenty by chance alone, and this block (the
+  // first, chosen before any result) is such a one: 0.89 per degree of freedom, against 0.95, 1.03, 0.97, 1.00, 0.99
+  // and 0.98 on blocks 5050, 6000, 7000 (50 and 100 seeds), 8000 and 9000 (100 each), 0.98 over all 450 seeds, inside
+  // that pool's band of 0.972 .. 1.028 (docs/calibration.md). So the 95 % band is printed, and the assertion is the
+  // 99.9 % band (z = 3.29: +-14 % for 50 seeds), which a covariance wrong by that much fails on any block.
   const double low = ChiSquareQuantile(dof, -1.959964);
   const double high = ChiSquareQuantile(dof, 1.959964);
-  std::printf("NEES over %d seeds: %.1f for %d degrees of freedom (95 %% band %.1f .. %.1f), per degree of freedom %.2f\n",
-              seeds, nees, dof, low, high, nees / dof);
-  EXPECT_LT(nees, high);
-  EXPECT_GT(nees, 0.8 * dof);
-  if (nees < low) std::printf("NEES below the 95 %% band: the covariance is conservative (see above)\n");
+  std::printf("NEES over %d seeds: %.1f for %d degrees of freedom (95 %% band %.1f .. %.1f), per degree of freedom %.2f%s\n",
+              seeds, nees, dof, low, high, nees / dof, nees < low || nees > high ? ": outside the 95 % band" : "");
+  EXPECT_GT(nees, ChiSquareQuantile(dof, -3.290527));
+  EXPECT_LT(nees, ChiSquareQuantile(dof, 3.290527));
 
   // The validation RMS error of the method: over every seed's 1000 validation configurations together. Single
   // seeds spread around it (printed, and in docs/calibration.md).

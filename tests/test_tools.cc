@@ -346,5 +346,30 @@ TEST_F(ToolsTest, DesignRefusesBadInputAndWritesNothing) {
   }
 }
 
+// Every program of rmc, wherever the build put it, answers --version with its name and the project's version and
+// exit code 0, and --help with exit code 0 (docs/cli.md).
+TEST_F(ToolsTest, EveryProgramAnswersVersionAndHelp) {
+  int programs = 0;
+  for (const fs::path& folder : {fs::path(RMC_BINARY_DIR) / "tools", fs::path(RMC_BINARY_DIR) / "daemon"}) {
+    for (const fs::directory_entry& entry : fs::recursive_directory_iterator(folder)) {
+      const std::string name = entry.path().filename().string();
+      const bool program = entry.is_regular_file() && (name.rfind("rmc-", 0) == 0 || name == "rmcd" || name == "a465-bridge");
+      if (!program || (fs::status(entry.path()).permissions() & fs::perms::owner_exec) == fs::perms::none) continue;
+      ++programs;
+      const std::string command = Quote(entry.path().string());
+      for (const std::string& flag : {std::string("--version"), std::string("--help")}) {
+        const fs::path out = dir_ / (name + flag + ".out");
+        const int status = std::system((command + " " + flag + " >" + Quote(out.string()) + " 2>&1").c_str());
+        ASSERT_TRUE(status != -1 && WIFEXITED(status)) << name << " " << flag;
+        EXPECT_EQ(WEXITSTATUS(status), 0) << name << " " << flag << ": " << ReadText(out);
+        if (flag == "--version") {
+          EXPECT_EQ(ReadText(out).rfind(name + " (rmc) ", 0), 0u) << name << " --version: " << ReadText(out);
+        }
+      }
+    }
+  }
+  EXPECT_GE(programs, 5) << "found too few programs under " << RMC_BINARY_DIR;
+}
+
 }  // namespace
 }  // namespace rmc

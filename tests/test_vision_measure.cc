@@ -21,10 +21,13 @@
 #include "rmc/vision/camera_file.h"
 #include "rmc/vision/ruler_camera.h"
 #include "rmc/vision/vision_files.h"
+#include "vision_fixtures.h"
 #include "test_files.h"
 
 namespace rmc::vision {
 namespace {
+
+using testing::Realistic;
 
 const std::string kSourceDir = RMC_SOURCE_DIR;
 const std::string kLabRuler = kSourceDir + "/config/rulers/lab_600mm_1mm.yaml";
@@ -40,14 +43,6 @@ constexpr double kPi = 3.14159265358979323846;
 // Issue 4's realistic conditions: noise sigma 2 grey levels, contrast 150 (white 250, ruler 0.8 / 0.2), blur 1 px.
 constexpr double kNoiseGrey = 2.0;
 constexpr double kContrastGrey = 150.0;
-RenderOptions Realistic(double blur_px = 1.0) {
-  RenderOptions options;
-  options.blur_sigma_px = blur_px;
-  options.shot_noise = false;  // the noise is the read noise alone, so that its sigma is the target's
-  options.read_noise_grey = kNoiseGrey;
-  return options;
-}
-
 // Targets of issue 4.
 constexpr double kOffsetTargetPx = 0.02;
 constexpr double kRotationTargetRad = 1e-4;
@@ -202,9 +197,11 @@ TEST(RulerMeasurement, HasNoBiasAcrossSubPixelPhase) {
       worst_along = std::max(worst_along, std::abs(along));
       worst_edge = std::max(worst_edge, std::abs(edge));
     }
-    // The +-0.012 px of the worst case is the renderer's blur on the pixel grid (docs/vision.md); the fit's own
-    // model bias is below 1e-4 px.
-    const double bound = yaw == 0.0 ? 0.015 : 0.005;
+    // A mean of kSeeds frames has a noise of 0.0038 / sqrt(3) = 0.0022 px (the RMS of the accuracy test); 3.5 of
+    // those bound the worst of the phases. A bias that follows the phase shows above it: the renderer's former
+    // blur of the pixel grid put a +-0.011 px sinusoid here at yaw 0 (docs/vision.md); the fit's own model bias is
+    // below 1e-4 px.
+    const double bound = 0.008;
     EXPECT_LE(worst_along, bound) << "yaw " << yaw;
     EXPECT_LE(worst_edge, bound) << "yaw " << yaw;
   }
@@ -258,13 +255,16 @@ TEST(RulerMeasurement, MeasuresThroughLensDistortion) {
   EXPECT_LE(std::sqrt(edge2 / kFrames), kOffsetTargetPx);
 }
 
-// A camera tilted by a degree or so off the perpendicular. The metric conversion assumes a perpendicular view: the
-// offset along the ruler, taken next to the graduations, stays within 0.4 um; the offset from the edge and the
-// rotation, read at the edge a distance d = c_y from c, are off by the perspective's first order, d / t x the tilt
-// (docs/vision.md, "Measurement": what a tilt costs).
-TEST(RulerMeasurement, ToleratesASmallTiltWithinThePerspectiveBound) {
+// A camera tilted by a degree or so off the perpendicular, about its own x and y axes (its axis then meets the ruler
+// 1.3 mm away from where it did). The ruler plane's tilt is estimated from the lines (tests/test_vision_tilt.cc
+// takes it to 25 degrees): the offsets meet the targets; the perpendicular conversion of before, kept as an
+// option, is off by the perspective's first order at the edge, d / t x the tilt (docs/vision.md, "Tilted camera").
+TEST(RulerMeasurement, MeasuresASmallTiltToTheTargets) {
   const Rig& rig = SharedRig();
   RulerMeasurer measurer(rig.ruler, rig.camera);
+  MeasurementOptions perpendicular;
+  perpendicular.estimate_tilt = false;
+  RulerMeasurer assuming(rig.ruler, rig.camera, perpendicular);
   const double degree = kPi / 180.0;
   const double tilts[3][2] = {{1.5, 0.0}, {0.0, -1.2}, {1.0, 1.0}};  // about the camera's x and y axes, degrees
   for (const auto& tilt : tilts) {
@@ -275,20 +275,29 @@ TEST(RulerMeasurement, ToleratesASmallTiltWithinThePerspectiveBound) {
     const RenderedFrame frame = rig.synthetic.Render(pose, Realistic(), 81);
     const MeasurementTruth& truth = frame.truth.measurement;
     measurer.Reset();
-    const RulerMeasurement m = measurer.Measure(frame.image, PriorAt(truth.axis_point_ruler_m.x(), truth.distance_m));
+    const MeasurementPrior prior = PriorAt(truth.axis_point_ruler_m.x(), truth.distance_m);
+    const RulerMeasurement m = measurer.Measure(frame.image, prior);
     ASSERT_TRUE(m.ok()) << m.reason;
     EXPECT_EQ(m.graduation, truth.nearest_graduation);
+    const RulerMeasurement old = assuming.Measure(frame.image, prior);
+    ASSERT_TRUE(old.ok()) << old.reason;
     const double metres_per_px = truth.distance_m / rig.camera.fx_px;
     const double perspective = std::abs(truth.offset_m.y()) / truth.distance_m * std::hypot(tilt[0], tilt[1]) * degree;
-    std::printf("tilt %.1f %.1f deg: errors along %+.3f um, edge %+.3f um (bound %.3f), rotation %+.2e rad (bound "
-                "%.2e)\n",
-                tilt[0], tilt[1], 1e6 * (m.along_m - truth.offset_m.x()), 1e6 * (m.edge_m - truth.offset_m.y()),
-                1e6 * 1.5 * perspective * std::abs(truth.offset_m.y()), m.rotation_rad - truth.rotation_rad,
-                1.5 * perspective);
-    // Along the ruler the tilt's cost is second order (the foreshortening 1 - cos tilt of an offset of < 0.5 mm).
-    EXPECT_NEAR(m.along_m, truth.offset_m.x(), 2.0 * kOffsetTargetPx * metres_per_px);
-    EXPECT_NEAR(m.edge_m, truth.offset_m.y(), 1.5 * perspective * std::abs(truth.offset_m.y()) + 0.2e-6);
-    EXPECT_NEAR(m.rotation_rad, truth.rotation_rad, 1.5 * perspective + kRotationTargetRad);
+    std::printf("tilt %.1f %.1f deg (%.2f deg measured): errors along %+.3f um, edge %+.3f um, rotation %+.2e rad; "
+                "taken as perpendicular: edge %+.3f um (bound %.3f)\n",
+                tilt[0], tilt[1], m.tilt_rad / degree, 1e6 * (m.along_m - truth.offset_m.x()),
+                1e6 * (m.edge_m - truth.offset_m.y()), m.rotation_rad - truth.rotation_rad,
+                1e6 * (old.edge_m - truth.offset_m.y()), 1e6 * 1.5 * perspective * std::abs(truth.offset_m.y()));
+    EXPECT_NEAR(m.tilt_rad, std::hypot(tilt[0], tilt[1]) * degree, 2e-3);
+    EXPECT_NEAR(m.along_m, truth.offset_m.x(), 1.5 * kOffsetTargetPx * metres_per_px);
+    EXPECT_NEAR(m.edge_m, truth.offset_m.y(), 1.5 * kOffsetTargetPx * metres_per_px);
+    EXPECT_NEAR(m.rotation_rad, truth.rotation_rad, kRotationTargetRad);
+    // Without the tilt: first order in it, as docs/vision.md says, when the depth changes across the ruler (a tilt
+    // about the camera's x; about its y the edge's offset is measured where the depth is c's).
+    EXPECT_NEAR(old.edge_m, truth.offset_m.y(), 1.5 * perspective * std::abs(truth.offset_m.y()) + 0.2e-6);
+    if (tilt[0] != 0.0) {
+      EXPECT_GT(std::abs(old.edge_m - truth.offset_m.y()), 10.0 * kOffsetTargetPx * metres_per_px);
+    }
   }
 }
 

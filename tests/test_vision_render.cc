@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -463,34 +464,6 @@ TEST(RulerCamera, VignettingIsCosineToTheFourth) {
   }
 }
 
-TEST(RulerCamera, DefocusBlurTakesLightFromBeyondTheImageBorder) {
-  // Graduation 100 (15 px wide) lies just left of the image: columns -20.5 .. -5.5 in pixel coordinates.
-  const CameraModel camera = LabLikeCamera();
-  const double x0 = 0.1 + 75e-6 + (5.5 + camera.cx_px) * 10e-6;
-  RenderOptions options = NoiseFree();
-  const RulerCamera renderer(RulerSpec{}, camera);
-  const Eigen::Isometry3d pose = PerpendicularPose(x0, 1.0e-3, kStandoff);
-  const int row = 128;  // sees y = 1 mm: on the bars, away from their ends
-  EXPECT_NEAR(renderer.Render(pose, options, 1).expected_grey.at<float>(row, 0), 204.0, 1e-3);
-  options.blur_sigma_px = 3.0;
-  const RenderedFrame blurred = renderer.Render(pose, options, 1);
-  // The bar's darkness (150 grey levels on pixels -20 .. -6) spread by the defocus, a Gaussian of the pixel grid:
-  // weights exp(-i^2 / (2 sigma^2)) for |i| <= 4 sigma, normalised (docs/vision.md).
-  auto darkness_at = [](int u) {
-    double total = 0.0, dark = 0.0;
-    for (int i = -12; i <= 12; ++i) {
-      const double w = std::exp(-i * i / 18.0);
-      total += w;
-      if (u + i >= -20 && u + i <= -6) dark += w;
-    }
-    return 150.0 * dark / total;
-  };
-  for (int u : {0, 1, 3}) {
-    EXPECT_NEAR(blurred.expected_grey.at<float>(row, u), 204.0 - darkness_at(u), 2e-3) << u;
-  }
-  EXPECT_LT(blurred.expected_grey.at<float>(row, 0), 204.0 - 3.0);
-}
-
 // The mean and variance (px, px^2) of the derivative of a row of grey levels over [begin, end).
 void ProfileMoments(const cv::Mat& grey, int row, int begin, int end, double* mean, double* variance) {
   double sum = 0, first = 0, second = 0;
@@ -504,6 +477,87 @@ void ProfileMoments(const cv::Mat& grey, int row, int begin, int end, double* me
   *mean = first / sum;
   *variance = second / sum - *mean * *mean;
 }
+
+// The grey level of pixel u (integrating over u - 0.5 .. u + 0.5) of an image 204 - 150 [xa < x < xb] blurred by a
+// continuous Gaussian of sigma px: integrals of the normal CDF, whose antiderivative is t Phi(t) + phi(t).
+double BlurredBarGrey(double u, double xa, double xb, double sigma) {
+  auto Phi = [](double t) { return 0.5 * std::erfc(-t / std::sqrt(2.0)); };
+  auto I = [&](double t) { return t * Phi(t) + std::exp(-0.5 * t * t) / std::sqrt(2.0 * M_PI); };
+  auto covered = [&](double c) { return sigma * (I((u + 0.5 - c) / sigma) - I((u - 0.5 - c) / sigma)); };
+  return 204.0 - 150.0 * (covered(xa) - covered(xb));
+}
+
+TEST(RulerCamera, DefocusBlurTakesLightFromBeyondTheImageBorder) {
+  // Graduation 100 (15 px wide) lies just left of the image: columns -20.5 .. -5.5 in pixel coordinates.
+  const CameraModel camera = LabLikeCamera();
+  const double x0 = 0.1 + 75e-6 + (5.5 + camera.cx_px) * 10e-6;
+  RenderOptions options = NoiseFree();
+  const RulerCamera renderer(RulerSpec{}, camera);
+  const Eigen::Isometry3d pose = PerpendicularPose(x0, 1.0e-3, kStandoff);
+  const int row = 128;  // sees y = 1 mm: on the bars, away from their ends
+  EXPECT_NEAR(renderer.Render(pose, options, 1).expected_grey.at<float>(row, 0), 204.0, 1e-3);
+  options.blur_sigma_px = 3.0;
+  const RenderedFrame blurred = renderer.Render(pose, options, 1);
+  // The bar's darkness spread by the lens (a continuous Gaussian) and then integrated by each pixel.
+  for (int u : {0, 1, 3, 6}) {
+    EXPECT_NEAR(blurred.expected_grey.at<float>(row, u), BlurredBarGrey(u, -20.5, -5.5, 3.0), 0.02) << u;
+  }
+  EXPECT_LT(blurred.expected_grey.at<float>(row, 0), 204.0 - 3.0);
+}
+
+// The condition (sigma 1 px): the blurred image is the continuous model at every sub-pixel phase of the
+// graduation's edges, so that the renderer puts no phase-dependent bias into the measurement. Blurring the pixel grid
+// instead (blur_subpixels 1) misses it by about a grey level, which moves an edge by ~0.01 px.
+TEST(RulerCamera, DefocusBlurIsTheContinuousBlurAtEverySubPixelPhase) {
+  const CameraModel camera = LabLikeCamera();
+  const RulerCamera renderer(RulerSpec{}, camera);
+  const int row = 128;
+  for (int subpixels : {4, 1}) {
+    RenderOptions options = NoiseFree();
+    options.blur_sigma_px = 1.0;
+    options.blur_subpixels = subpixels;
+    double worst = 0.0, worst_shift_px = 0.0;
+    for (int tenth = 0; tenth < 10; ++tenth) {
+      // Graduation 100's left side at column 150 + tenth / 10 (its 15 px width ends at 165 + tenth / 10).
+      const double xa = 150.0 + 0.1 * tenth;
+      const double x0 = 0.1 - 75e-6 - (xa - camera.cx_px) * 10e-6;
+      const RenderedFrame frame = renderer.Render(PerpendicularPose(x0, 1.0e-3, kStandoff), options, 1);
+      for (int u = 140; u < 176; ++u) {
+        worst = std::max(worst, std::abs(frame.expected_grey.at<float>(row, u) - BlurredBarGrey(u, xa, xa + 15.0, 1.0)));
+      }
+      // Where an edge-fitting measurement puts the bar: the continuous model fitted (bar position and blur, by
+      // Gauss-Newton) to the rendered row. A centroid would not do: no symmetric blur moves a centroid.
+      double position = xa + 0.05, sigma = 1.1;
+      for (int iteration = 0; iteration < 20; ++iteration) {
+        Eigen::Matrix2d normal = Eigen::Matrix2d::Zero();
+        Eigen::Vector2d gradient = Eigen::Vector2d::Zero();
+        for (int u = 140; u < 176; ++u) {
+          auto model = [u](double at, double blur) { return BlurredBarGrey(u, at, at + 15.0, blur); };
+          const double r = frame.expected_grey.at<float>(row, u) - model(position, sigma);
+          const double h = 1e-6;
+          const Eigen::Vector2d j((model(position + h, sigma) - model(position - h, sigma)) / (2 * h),
+                                  (model(position, sigma + h) - model(position, sigma - h)) / (2 * h));
+          normal += j * j.transpose();
+          gradient += j * r;
+        }
+        const Eigen::Vector2d step = normal.ldlt().solve(gradient);
+        position += step[0];
+        sigma += step[1];
+      }
+      worst_shift_px = std::max(worst_shift_px, std::abs(position - xa));
+    }
+    if (subpixels == 4) {
+      EXPECT_LT(worst, 0.25) << "grey levels off the continuous model";
+      EXPECT_LT(worst_shift_px, 0.001);
+    } else {
+      EXPECT_GT(worst, 1.0) << "the pixel-grid blur should be visibly off the continuous model";
+      EXPECT_GT(worst_shift_px, 0.005);
+    }
+    std::printf("blur_subpixels %d: worst difference from the continuous blur %.4f grey levels, edge moved by up to "
+                "%.5f px\n", subpixels, worst, worst_shift_px);
+  }
+}
+
 
 TEST(RulerCamera, MotionBlurSmearsByTheCommandedAmount) {
   const CameraModel camera = LabLikeCamera();

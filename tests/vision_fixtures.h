@@ -47,4 +47,14 @@ inline vision::RenderOptions NoiseFree() {
   return options;
 }
 
+// Issue 4's realistic conditions: blur sigma 1 px (or `blur_px`), read noise sigma 2 grey levels and no shot noise (so
+// that the noise's sigma is the target's exactly), the renderer's cos^4 vignetting, contrast 150 (its defaults).
+inline vision::RenderOptions Realistic(double blur_px = 1.0) {
+  vision::RenderOptions options;
+  options.blur_sigma_px = blur_px;
+  options.shot_noise = false;
+  options.read_noise_grey = 2.0;
+  return options;
+}
+
 }  // namespace rmc::testing

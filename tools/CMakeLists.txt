@@ -1,3 +1,6 @@
+# Every program prints the project's version with --version (tools/cli_common.h).
+add_compile_definitions(RMC_VERSION="${PROJECT_VERSION}")
+
 # Libraries the tools share with the daemon: the calibration report (HTML + SVG) and the exports (URDF, DH tables,
 # RAPL-3 programs). Added first, so that the tools below can link them.
 foreach(library report exports)
@@ -15,7 +18,10 @@ target_link_libraries(rmc-sim PRIVATE rmc::core CLI11::CLI11 nlohmann_json::nloh
 
 # rmc-solve: a campaign file -> identified deviations, observability, validation, a calibrated robot file.
 add_executable(rmc-solve rmc_solve.cc)
-target_link_libraries(rmc-solve PRIVATE rmc::core CLI11::CLI11 nlohmann_json::nlohmann_json rmc_build_flags)
+# --report DIR: the calibration report (tools/report, docs/report.md).
+# --lcm-log: the campaign of an rmcd log, as the daemon solved it (daemon/rmcd, docs/rmcd.md).
+target_link_libraries(rmc-solve PRIVATE rmc::core rmc::report rmc_rmcd CLI11::CLI11 nlohmann_json::nlohmann_json
+  rmc_build_flags)
 # rmc-design: candidate placements -> the ones that maximise an observability index, as a campaign plan.
 add_executable(rmc-design rmc_design.cc)
 target_link_libraries(rmc-design PRIVATE rmc::core CLI11::CLI11 nlohmann_json::nlohmann_json rmc_build_flags)

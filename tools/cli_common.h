@@ -11,6 +11,11 @@
 
 #include <CLI/CLI.hpp>
 
+// The project's version (CMakeLists.txt: project(rmc VERSION ...)), given to every program by tools/ and daemon/.
+#ifndef RMC_VERSION
+#error "RMC_VERSION is not defined: tools/CMakeLists.txt and daemon/CMakeLists.txt define it for their programs"
+#endif
+
 namespace rmc::cli {
 
 // 0 is done. 1: the input was fine but there is no result (an unreachable pose, a failed solve, a file that cannot
@@ -23,15 +28,18 @@ struct BadInput : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Parses the command line into `app`. nullopt when the tool should go on; otherwise the exit code to return:
-// CLI11's own for --help (after printing it), kExitBadInput for anything CLI11 refuses, reported as
-// "PROGRAM: problem (see PROGRAM --help)".
+// Parses the command line into `app`, which also gets --version. nullopt when the tool should go on; otherwise
+// the exit code to return: 0 for --help and --version (after printing them), kExitBadInput for anything CLI11
+// refuses, reported as "PROGRAM: problem (see PROGRAM --help)".
 inline std::optional<int> Parse(CLI::App& app, const std::string& program, int argc, char** argv) {
+  app.set_version_flag("--version", program + " (rmc) " + RMC_VERSION);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << program << ": " << e.what() << " (see " << program << " --help)\n";

@@ -29,6 +29,11 @@
 #include "rmc/core/robot_file.h"
 #include "rmc/core/ruler_model.h"
 #include "rmc/core/validation.h"
+#include "rmc/rmcd/campaign_log.h"
+#include "rmc/rmcd/rmcd_config.h"
+#include "rmc/report/calibration_report.h"
+#include "rmc/report/report_data.h"
+#include "rmc/report/validation_json.h"
 #ifdef RMC_HAVE_SVD_CALIBRATION
 #include "rmc/core/svd_calibration.h"
 #endif
@@ -41,10 +46,13 @@ using cli::BadInput;
 
 struct Options {
   std::string campaign_path;
-  std::string robot_path;
+  std::string robot_path;  // with --lcm-log optional: the rmcd configuration's nominal robot
+  bool lcm_log = false;    // campaign_path is rmcd's LCM log (docs/rmcd.md), read with rmcd_config_path
+  std::string rmcd_config_path;
   std::string truth_path;  // optional
   std::string method = "ceres";
   std::string out_robot_path;  // optional
+  std::string report_dir;      // optional: the HTML report (docs/report.md)
   int validate = 1000;
   bool json = false;
   bool progress = false;
@@ -86,6 +94,7 @@ struct Report {
   std::string noise_free_problem;  // why there is no noise-free comparison, when there is a truth but none
   std::optional<ValidationReport> validation;
   std::optional<CompensationReport> compensation;
+  std::optional<report::ReportData> data;  // with --report or --json: the figures' data (docs/report.md)
 };
 
 void CheckMethod(const Options& options) {
@@ -111,17 +120,42 @@ void CheckOutputFolder(const std::string& path) {
   if (std::filesystem::is_directory(path, error)) throw BadInput("--out-robot " + path + ": is a folder");
 }
 
-Inputs LoadInputs(const Options& options) {
-  Inputs in;
+// The campaign of an rmcd log, exactly as the daemon solved it (rmc::lab::CampaignFromLog), and the nominal robot
+// of rmcd's configuration.
+void LoadFromLog(const Options& options, Inputs* in) {
+  lab::RmcdConfig config;
   try {
-    in.campaign = LoadCampaignFile(options.campaign_path);
-  } catch (const CampaignFileError& e) {
-    throw BadInput(e.what());
+    config = lab::LoadRmcdConfig(options.rmcd_config_path);
+  } catch (const lab::RmcdConfigError& e) {
+    throw BadInput(std::string("--rmcd-config: ") + e.what());
   }
   try {
-    in.nominal = LoadRobotFile(options.robot_path);
-  } catch (const RobotFileError& e) {
+    in->campaign = lab::CampaignFromLog(options.campaign_path, config);
+  } catch (const lab::CampaignLogError& e) {
     throw BadInput(e.what());
+  }
+  in->nominal = config.nominal;
+}
+
+Inputs LoadInputs(const Options& options) {
+  Inputs in;
+  if (options.lcm_log) {
+    LoadFromLog(options, &in);
+  } else {
+    try {
+      in.campaign = LoadCampaignFile(options.campaign_path);
+    } catch (const CampaignFileError& e) {
+      throw BadInput(e.what());
+    }
+  }
+  if (!options.robot_path.empty()) {
+    try {
+      in.nominal = LoadRobotFile(options.robot_path);
+    } catch (const RobotFileError& e) {
+      throw BadInput(e.what());
+    }
+  } else if (!options.lcm_log) {
+    throw BadInput("--robot is required (it may be left out only with --lcm-log)");
   }
   if (in.campaign.robot_name != in.nominal.name) {
     throw BadInput(options.campaign_path + ": the campaign is of robot '" + in.campaign.robot_name +
@@ -273,6 +307,23 @@ nlohmann::json ObservabilityJson(const CalibrationResult& result) {
   return j;
 }
 
+// What the report adds to the JSON output: the data of its figures that the rest of the document does not have.
+void AddReportJson(const report::ReportData& data, nlohmann::json* j) {
+  const nlohmann::json r = report::ReportJson(data);
+  nlohmann::json& parameters = (*j)["parameters"];
+  for (size_t k = 0; k < parameters.size() && k < r["parameters"].size(); ++k) {
+    parameters[k]["interval_95"] = r["parameters"][k]["interval_95"];
+    parameters[k]["reason"] = r["parameters"][k]["reason"];
+  }
+  (*j)["placement_geometry"] = r["placements"];
+  (*j)["residuals"] = r["residuals"];
+  if (r["validation"].is_object() && j->contains("validation") && (*j)["validation"].is_object()) {
+    for (const char* key : {"per_pose_alignment", "per_pose_nominal_error_m", "per_pose_calibrated_error_m"}) {
+      (*j)["validation"][key] = r["validation"][key];
+    }
+  }
+}
+
 nlohmann::json ResultJson(const Options& options, const Inputs& in, const CalibrationResult& result,
                           const Report& report) {
   const std::vector<Row>& rows = report.rows;
@@ -343,37 +394,11 @@ nlohmann::json ResultJson(const Options& options, const Inputs& in, const Calibr
     pose["true"] = in.truth && p < in.truth->ruler_poses.size() ? pose_json(in.truth->ruler_poses[p]) : nullptr;
     j["ruler_poses"].push_back(pose);
   }
-  if (validation) {
-    const ValidationReport& v = *validation;
-    auto figures = [](const AccuracyFigures& f) { return nlohmann::json{{"rms_m", f.rms_m}, {"max_m", f.max_m}}; };
-    nlohmann::json by_alignment = nlohmann::json::array();
-    for (const AlignedAccuracy& a : v.by_alignment) {
-      by_alignment.push_back({{"alignment", GaugeAlignmentName(a.alignment)},
-                              {"nominal", figures(a.nominal)},
-                              {"calibrated", figures(a.calibrated)}});
-    }
-    nlohmann::json frame = nlohmann::json::array();
-    for (const JointVector& q : v.frame_configurations) frame.push_back(q);
-    j["validation"] = {{"configurations", v.configurations},
-                       {"alignment", GaugeAlignmentName(v.alignment)},
-                       {"nominal", figures(v.nominal)},
-                       {"calibrated", figures(v.calibrated)},
-                       {"by_alignment", by_alignment},
-                       {"frame_configurations_rad", frame},
-                       {"repeatability_m", v.repeatability_m}};
-  } else {
-    j["validation"] = nullptr;
-  }
-  if (report.compensation) {
-    const CompensationReport& c = *report.compensation;
-    j["compensation"] = {{"targets", c.targets},
-                         {"reached", c.reached},
-                         {"uncompensated", {{"rms_m", c.uncompensated.rms_m}, {"max_m", c.uncompensated.max_m}}},
-                         {"compensated", {{"rms_m", c.compensated.rms_m}, {"max_m", c.compensated.max_m}}}};
-  } else {
-    j["compensation"] = nullptr;
-  }
+  j["validation"] = validation ? report::ValidationJson(*validation) : nlohmann::json(nullptr);
+  j["compensation"] = report.compensation ? report::CompensationJson(*report.compensation) : nlohmann::json(nullptr);
   j["out_robot"] = options.out_robot_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.out_robot_path);
+  j["report"] = options.report_dir.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.report_dir);
+  if (report.data) AddReportJson(*report.data, &j);
   return j;
 }
 
@@ -525,6 +550,9 @@ void PrintReport(const Options& options, const Inputs& in, const CalibrationResu
   if (!options.out_robot_path.empty()) {
     std::printf("\nwrote the calibrated robot to %s\n", options.out_robot_path.c_str());
   }
+  if (!options.report_dir.empty()) {
+    std::printf("wrote the report to %s/index.html (and report.json)\n", options.report_dir.c_str());
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -554,6 +582,31 @@ CompensationReport Compensation(const Options& options, const Inputs& in, const 
   return EvaluateCompensation(nominal, calibrated, *in.actual, targets, configurations.front());
 }
 
+// The report's inputs: the solve, and with a truth what the data can identify of it (the noise-free column).
+report::ReportData MakeReportData(const Options& options, const Inputs& in, const CalibrationResult& result,
+                                  const Report& report) {
+  report::ReportInputs inputs;
+  inputs.title = "Calibration of " + in.nominal.name + " from " + options.campaign_path + " (rmc-solve --method " +
+                 options.method + ")";
+  inputs.method = options.method;
+  inputs.campaign = in.campaign;
+  inputs.nominal = in.nominal;
+  inputs.result = result;
+  inputs.actual = in.actual;
+  for (const Row& row : report.rows) {
+    if (row.has_noise_free && row.estimate->identifiable) {
+      inputs.noise_free_deviations[row.estimate->name] = row.noise_free_deviation;
+    }
+  }
+  inputs.validation = report.validation;
+  inputs.compensation = report.compensation;
+  report::ReportProgress progress;
+  if (options.progress) {
+    progress = [](const std::string& line) { std::fprintf(stderr, "rmc-solve: %s\n", line.c_str()); };
+  }
+  return report::BuildReportData(inputs, progress);
+}
+
 void SaveCalibrated(const Options& options, const CalibrationResult& result) {
   RobotModel calibrated = result.calibrated;
   int identifiable = 0;
@@ -568,6 +621,13 @@ void SaveCalibrated(const Options& options, const CalibrationResult& result) {
 int Run(const Options& options) {
   CheckMethod(options);
   CheckOutputFolder(options.out_robot_path);
+  if (!options.report_dir.empty()) {
+    try {
+      report::CheckReportDirectory(options.report_dir);
+    } catch (const report::ReportDirectoryError& e) {
+      throw BadInput(std::string("--report: ") + e.what());
+    }
+  }
   const Inputs in = LoadInputs(options);
   const CalibrationResult result = Solve(options, in);
   if (!result.success) {
@@ -597,6 +657,18 @@ int Run(const Options& options) {
       return cli::kExitFailure;
     }
   }
+  if (options.json || !options.report_dir.empty()) report.data = MakeReportData(options, in, result, report);
+  if (!options.report_dir.empty()) {
+    if (options.progress) std::fprintf(stderr, "rmc-solve: writing the report to %s\n", options.report_dir.c_str());
+    try {
+      report::WriteReportFiles(*report.data, options.report_dir);
+    } catch (const report::ReportDirectoryError& e) {
+      throw BadInput(std::string("--report: ") + e.what());
+    } catch (const std::exception& e) {
+      std::cerr << "rmc-solve: --report: " << e.what() << "\n";
+      return cli::kExitFailure;
+    }
+  }
   if (options.json) {
     std::cout << ResultJson(options, in, result, report).dump(2) << "\n";
   } else {
@@ -609,8 +681,16 @@ int Main(int argc, char** argv) {
   CLI::App app{"rmc-solve: identifies a robot's geometry from a campaign file (docs/formats.md). Exit codes: 0 done, "
                "1 failure (the solve did not succeed, an unwritable file), 2 bad input."};
   Options options;
-  app.add_option("campaign", options.campaign_path, "campaign file (CSV, rmc-campaign/1)")->required();
-  app.add_option("--robot", options.robot_path, "the nominal robot file the campaign was taken with")->required();
+  app.add_option("campaign", options.campaign_path,
+                 "campaign file (CSV, rmc-campaign/1), or with --lcm-log rmcd's campaign.lcmlog")->required();
+  app.add_option("--robot", options.robot_path,
+                 "the nominal robot file the campaign was taken with (with --lcm-log: default the rmcd configuration's)");
+  CLI::Option* lcm_log = app.add_flag("--lcm-log", options.lcm_log,
+                                      "the campaign is rmcd's LCM log: solve what the daemon solved (docs/rmcd.md)");
+  app.add_option("--rmcd-config", options.rmcd_config_path,
+                 "with --lcm-log: the rmcd configuration the campaign ran with (its plan, camera, ruler, noise)")
+      ->needs(lcm_log);
+  lcm_log->needs("--rmcd-config");
   CLI::Option* truth = app.add_option("--truth", options.truth_path,
                                       "truth file of a simulated campaign: compare with it and validate");
   app.add_option("--method", options.method,
@@ -621,6 +701,9 @@ int Main(int argc, char** argv) {
                  "with --truth: random configurations to validate the calibrated robot at (default 1000, 0: none)")
       ->check(CLI::NonNegativeNumber)
       ->needs(truth);
+  app.add_option("--report", options.report_dir,
+                 "write the calibration report into this folder (index.html and report.json, created if missing; "
+                 "docs/report.md)");
   app.add_flag("--progress", options.progress, "print each solver iteration and its cost on stderr");
   if (const std::optional<int> exit_code = cli::Parse(app, "rmc-solve", argc, argv)) return *exit_code;
   return cli::RunReporting("rmc-solve", [&] { return Run(options); });

@@ -4,7 +4,7 @@
 file(GLOB RMC_VISION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(rmc_vision ${RMC_VISION_SOURCES})
 add_library(rmc::vision ALIAS rmc_vision)
-target_include_directories(rmc_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(rmc_vision PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 # yaml_fields.h and text_files.h: the strict YAML reading and atomic writing shared with the core's file formats.
 target_include_directories(rmc_vision PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 # OpenCV and ViSP come in through their imported targets, whose include folders are SYSTEM for us: their headers'

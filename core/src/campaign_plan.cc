@@ -96,12 +96,6 @@ std::vector<double> ReadNumberList(const MapReader& map, const UnitEntry& found,
   return out;
 }
 
-std::string ResolvePath(const std::string& base_folder, const std::string& path) {
-  const std::filesystem::path p(path);
-  if (p.is_absolute() || base_folder.empty()) return p.lexically_normal().string();
-  return (std::filesystem::path(base_folder) / p).lexically_normal().string();
-}
-
 // ---------------------------------------------------------------------------------------------------------------
 // The parts of a plan.
 

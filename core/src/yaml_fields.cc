@@ -1,5 +1,7 @@
 #include "yaml_fields.h"
 
+#include <filesystem>
+
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 
@@ -274,6 +276,27 @@ UnitEntry RequiredEntry(const MapReader& map, const std::string& base, const Qua
 double RequiredQuantity(const MapReader& map, const std::string& base, const Quantity& quantity,
                         const std::string& hint) {
   return ReadUnitValue(map, RequiredEntry(map, base, quantity, hint));
+}
+
+int64_t ReadWholeNumber(const MapReader& map, const MapReader::Entry& entry, double lowest, double highest) {
+  const double value = ReadNumber(map, entry.key, entry.value, entry.line);
+  if (value != std::floor(value) || value < lowest || value > highest) {
+    auto whole = [](double bound) {
+      std::ostringstream text;
+      text.precision(17);
+      text << bound;
+      return text.str();
+    };
+    map.Fail(entry, "must be a whole number from " + whole(lowest) + " to " + whole(highest) + ", got " +
+                        Describe(entry.value));
+  }
+  return static_cast<int64_t>(value);
+}
+
+std::string ResolvePath(const std::string& base_folder, const std::string& path) {
+  const std::filesystem::path p(path);
+  if (p.is_absolute() || base_folder.empty()) return p.lexically_normal().string();
+  return (std::filesystem::path(base_folder) / p).lexically_normal().string();
 }
 
 }  // namespace rmc::yaml_fields

@@ -4,6 +4,8 @@
 // two formats read alike (docs/formats.md, docs/plan-format.md); private to the core library.
 #pragma once
 
+#include <cstdint>
+
 #include <yaml-cpp/yaml.h>
 
 #include <optional>
@@ -118,12 +120,18 @@ double ReadNumber(const MapReader& map, const std::string& key, const YAML::Node
 std::string ReadString(const MapReader& map, const MapReader::Entry& entry);
 std::string ReadNonEmptyString(const MapReader& map, const MapReader::Entry& entry);
 bool ReadBool(const MapReader& map, const MapReader::Entry& entry);
+// A whole number within [lowest, highest] ("must be a whole number from L to H, got ...").
+int64_t ReadWholeNumber(const MapReader& map, const MapReader::Entry& entry, double lowest, double highest);
 
 // The entry of `key`; "missing; HINT" when there is none.
 const MapReader::Entry& Required(const MapReader& map, const std::string& key, const std::string& hint);
 
 // The schema key of a file of `kind`, which must name kind.schema.
 void ReadSchema(const MapReader& file, const FileKind& kind);
+
+// A file named in a YAML file: relative paths are relative to that file's folder (base_folder; "" for the current
+// folder), normalised.
+std::string ResolvePath(const std::string& base_folder, const std::string& path);
 
 // ---------------------------------------------------------------------------------------------------------------
 // Values with units. deg / 180 * pi rather than deg * pi / 180: the quotient of every multiple of 45 deg is exact,

@@ -16,15 +16,6 @@ constexpr FileKind kBridgeFile = {"rmc-a465-bridge/1", "an a465-bridge configura
                                   "schema, serial, ..."};
 constexpr std::size_t kMaxFileBytes = 1u << 20;
 
-int ReadWholeNumber(const MapReader& map, const MapReader::Entry& entry, int lowest, int highest) {
-  const double value = ReadNumber(map, entry.key, entry.value, entry.line);
-  if (value != std::floor(value) || value < lowest || value > highest) {
-    map.Fail(entry, "must be a whole number from " + std::to_string(lowest) + " to " + std::to_string(highest) +
-                        ", got " + Describe(entry.value));
-  }
-  return static_cast<int>(value);
-}
-
 // A number that must be positive; `fallback` when the key is absent.
 double ReadPositive(const MapReader& map, const std::string& key, double fallback) {
   const MapReader::Entry* entry = map.Find(key);

@@ -388,6 +388,37 @@ void C500cEmulator::Disconnect(std::chrono::milliseconds down_time) {
   state_->disconnected.wait_for(lock, std::chrono::seconds(2), [&] { return !state_->connected; });
 }
 
+std::string C500cEmulator::Jog(const JointVector& target_rad) {
+  std::string problem;
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    AshShell& shell = state_->shell;
+    const double now = state_->EmulatedNow();
+    const a465::JointConvention& convention = state_->options.joints;
+    // The limits first, so that a refused jog leaves every joint where it is (the shell checks one motion at a time).
+    const std::array<JointLimit, 6> limits = state_->arm->Limits();
+    for (int j = 0; j < 6; ++j) {
+      if (!(target_rad[j] >= limits[j].lower && target_rad[j] <= limits[j].upper)) {
+        const std::string reply = shell.ErrorReply(a465::ErrorCode(a465::ErrorKind::kJointLimit, j + 1));
+        return reply.substr(0, reply.size() - shell.Prompt().size());
+      }
+    }
+    for (int j = 0; j < 6 && problem.empty(); ++j) {
+      // From the end of what is queued, so that successive jogs do not accumulate the wire's rounding.
+      const double delta_deg = convention.ToWire(target_rad)[j] - convention.ToWire(shell.EndPoint())[j];
+      if (std::abs(delta_deg) < 0.00005) continue;
+      std::string line = a465::JointCommand(j + 1, delta_deg);
+      while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.pop_back();
+      const std::string reply = shell.Execute(line, now);
+      if (reply != shell.Prompt()) problem = reply.substr(0, reply.size() - shell.Prompt().size());
+    }
+  }
+  // Wakes the thread, so that it follows the motion (and tells its end) from now on.
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const ssize_t written = ::write(state_->wake_fd, &one, sizeof(one));
+  return problem;
+}
+
 JointVector C500cEmulator::actual_joints() const {
   std::lock_guard<std::mutex> lock(state_->mutex);
   state_->shell.Advance(state_->EmulatedNow());

@@ -5,39 +5,13 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "edge_line_refinement.h"
 #include "ruler_measurement_text.h"
+#include "ruler_projection.h"
 
 namespace rmc::vision::detail {
 
 namespace {
-
-// A projection: the mean grey level of the pixels in each 1-pixel bin of a coordinate.
-struct Profile {
-  double origin = 0.0;  // coordinate of bin 0's lower end
-  std::vector<double> sum;
-  std::vector<int> count;
-
-  explicit Profile(double min_coordinate, double max_coordinate)
-      : origin(std::floor(min_coordinate)),
-        sum(static_cast<std::size_t>(std::ceil(max_coordinate) - std::floor(min_coordinate)) + 2, 0.0),
-        count(sum.size(), 0) {}
-  void Add(double coordinate, double grey) {
-    const long bin = static_cast<long>(coordinate - origin);
-    if (bin < 0 || bin >= static_cast<long>(sum.size())) return;
-    sum[static_cast<std::size_t>(bin)] += grey;
-    ++count[static_cast<std::size_t>(bin)];
-  }
-  // Means, NaN for bins with fewer than min_count pixels (the corners of a turned image).
-  std::vector<double> Means(int min_count) const {
-    std::vector<double> out(sum.size(), NAN);
-    for (std::size_t i = 0; i < sum.size(); ++i) {
-      if (count[i] >= min_count) out[i] = sum[i] / count[i];
-    }
-    return out;
-  }
-  int MaxCount() const { return *std::max_element(count.begin(), count.end()); }
-  double Coordinate(double bin) const { return origin + bin + 0.5; }  // of the bin's centre
-};
 
 struct Dip {
   double bin = 0.0;       // centre, sub-bin
@@ -90,17 +64,17 @@ std::vector<Dip> FindDips(const std::vector<double>& profile, double fraction, d
   return dips;
 }
 
-double Median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + static_cast<long>(values.size() / 2), values.end());
-  return values[values.size() / 2];
-}
+// Fewest pixels (of the halved image) a projection bin must hold to be a mean.
+constexpr double kMinBinWeight = 4.0;
 
 // The orientation of the ruler's axes modulo 90 degrees: gradients of the graduations' edges and of the straight
 // edge all point along the two axes, so 4 x their angle agrees; weighted by the squared magnitude.
 double AxisAngle(const cv::Mat& small, double min_magnitude) {
   cv::Mat gx, gy;
-  cv::Sobel(small, gx, CV_32F, 1, 0, 3);
-  cv::Sobel(small, gy, CV_32F, 0, 1, 3);
+  // Scharr, not Sobel: on steps as sharp as the halved image's, the 3 x 3 Sobel turns the gradient by up to 0.85
+  // degree near 22.5 degrees; Scharr's kernel is isotropic to about 0.1 degree.
+  cv::Scharr(small, gx, CV_32F, 1, 0);
+  cv::Scharr(small, gy, CV_32F, 0, 1);
   const float min_square = static_cast<float>(min_magnitude * min_magnitude);
   double c4 = 0.0, s4 = 0.0;
   for (int v = 0; v < small.rows; ++v) {
@@ -236,9 +210,10 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
 
   cv::Mat small;
   cv::resize(image, small, cv::Size(image.cols / 2, image.rows / 2), 0.0, 0.0, cv::INTER_AREA);
-  // Gradients under half of what the weakest step of interest gives (a step of min_contrast is about 2 x min_contrast
-  // in a 3 x 3 Sobel of the halved, and thereby blurred, image) are noise or shading.
-  const double angle = AxisAngle(small, 1.0 * settings.min_contrast_grey);
+  // Gradients under half of what the weakest step of interest gives (a step of min_contrast is about 8 x min_contrast
+  // in the Scharr derivative of the halved, and thereby blurred, image: its weights are 3, 10, 3 over two pixels)
+  // are noise or shading.
+  const double angle = AxisAngle(small, 4.0 * settings.min_contrast_grey);
   const Eigen::Vector2d e1(std::cos(angle), std::sin(angle));
   const Eigen::Vector2d e2(-std::sin(angle), std::cos(angle));
 
@@ -250,7 +225,7 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
     min1 = std::min(min1, e1.dot(c)), max1 = std::max(max1, e1.dot(c));
     min2 = std::min(min2, e2.dot(c)), max2 = std::max(max2, e2.dot(c));
   }
-  Profile profile1(min1, max1), profile2(min2, max2);
+  Projection profile1(min1, max1), profile2(min2, max2);
   for (int v = 0; v < small.rows; ++v) {
     const unsigned char* row = small.ptr<unsigned char>(v);
     for (int u = 0; u < small.cols; ++u) {
@@ -258,8 +233,10 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
       profile2.Add(e2.x() * u + e2.y() * v, row[u]);
     }
   }
-  const std::vector<double> means1 = profile1.Means(profile1.MaxCount() / 3);
-  const std::vector<double> means2 = profile2.Means(profile2.MaxCount() / 3);
+  // A bin needs a few pixels' worth of weight to be a mean at all; a tenth of the fullest bin keeps the bins near a
+  // corner of a turned image, where the straight edge may well be (a third, as before, lost it at 45 degrees).
+  const std::vector<double> means1 = profile1.Means(std::max(kMinBinWeight, 0.1 * profile1.MaxWeight()));
+  const std::vector<double> means2 = profile2.Means(std::max(kMinBinWeight, 0.1 * profile2.MaxWeight()));
   constexpr int kStepBins = 6;  // 12 px either side: the table, and the gap before the graduations
   const Step step1 = LargestStep(means1, kStepBins);
   const Step step2 = LargestStep(means2, kStepBins);
@@ -286,11 +263,14 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
   frame.across = sign * edge_axis;
   frame.along = Eigen::Vector2d(-frame.across.y(), frame.across.x());
   // Halved pixel (x, y) covers full pixels 2x, 2x + 1: full = 2 small + 0.5.
-  const double edge_s = (edge_on_1 ? profile1 : profile2).origin + edge_step.bin;
+  const double edge_s = (edge_on_1 ? profile1 : profile2).origin() + edge_step.bin;
+  frame.edge_b = 2.0 * sign * edge_s + 0.5 * (frame.across.x() + frame.across.y());
+  // The direction and the edge to a fraction of a pixel, from the edge's own scanlines in the full image (kept
+  // coarse when too little of the edge is in view for that).
+  RefineStraightEdge(image, body_brighter, std::max(settings.min_contrast_grey, 0.5 * predicted), &frame);
   const double half_pixel = 0.5 * (frame.across.x() + frame.across.y());
-  frame.edge_b = 2.0 * sign * edge_s + half_pixel;
   const double along_half_pixel = 0.5 * (frame.along.x() + frame.along.y());
-  const double edge_small_b = sign * edge_s;
+  const double edge_small_b = 0.5 * (frame.edge_b - half_pixel);  // in the halved image
 
   // Projection along the ruler of a band of the body, [b0, b1) halved pixels from the edge.
   auto along_profile = [&](double b0, double b1, double* origin) {
@@ -300,7 +280,7 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
       min_a = std::min(min_a, along.dot(c));
       max_a = std::max(max_a, along.dot(c));
     }
-    Profile profile(min_a, max_a);
+    Projection profile(min_a, max_a);
     for (int v = 0; v < small.rows; ++v) {
       const unsigned char* row = small.ptr<unsigned char>(v);
       for (int u = 0; u < small.cols; ++u) {
@@ -308,36 +288,32 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
         if (b >= b0 && b < b1) profile.Add(along.x() * u + along.y() * v, row[u]);
       }
     }
-    *origin = profile.origin;
-    const int max_count = profile.MaxCount();
-    return profile.Means(std::max(3, max_count / 3));
+    *origin = profile.origin();
+    // Bins with a quarter of the fullest one's weight: near the image's corners a bin sees only part of the band.
+    return profile.Means(std::max(kMinBinWeight, 0.25 * profile.MaxWeight()));
   };
 
-  // Pass 1, the whole body side: the pitch in pixels from the spacing of the dips (majors are the deepest, so a low
-  // threshold keeps the minor graduations too).
+  // Pass 1, the whole body side clear of the edge's blur: the pitch in pixels, the period of the projection
+  // (ProfilePeriod: every graduation contributes; a dip split in two or missed does not matter, as it did when the
+  // pitch was the shortest spacing between dips, which one split dip divided by 15 in the lab simulator's frames).
   double origin = 0.0;
-  std::vector<Dip> dips = FindDips(along_profile(2.0, 1e9, &origin), 0.25, 0.25 * settings.min_contrast_grey);
-  if (dips.size() < 2) {
+  const std::optional<double> expected_bins =
+      settings.expected_pitch_px ? std::optional<double>(0.5 * *settings.expected_pitch_px) : std::nullopt;
+  const std::optional<double> period = ProfilePeriod(along_profile(3.0, 1e9, &origin), 0.2, expected_bins);
+  if (!period) {
     out.status = MeasurementStatus::kTooFewGraduations;
-    out.reason = "found " + std::to_string(dips.size()) + " graduations along the edge";
+    out.reason = expected_bins ? "no graduations repeat along the edge at the pitch the distance predicts (" +
+                                     Fixed(*settings.expected_pitch_px, 1) + " px)"
+                               : "no graduations repeat along the edge";
     return out;
   }
-  std::vector<double> spacings;
-  for (std::size_t i = 1; i < dips.size(); ++i) spacings.push_back(dips[i].bin - dips[i - 1].bin);
-  // The most common spacing is the pitch; missed dips only add multiples of it.
-  const double shortest = *std::min_element(spacings.begin(), spacings.end());
-  std::vector<double> near_shortest;
-  for (double s : spacings) {
-    const double multiple = std::max(1.0, std::round(s / shortest));
-    if (std::abs(s / multiple - shortest) < 0.25 * shortest) near_shortest.push_back(s / multiple);
-  }
-  frame.pitch_px = 2.0 * Median(near_shortest);
+  frame.pitch_px = 2.0 * *period;
   frame.px_per_m = frame.pitch_px / ruler.pitch_m;
 
   // Pass 2, the band every graduation darkens: positions and widths.
   const double band0 = 0.5 * (ruler.mark_start_m + 0.15 * ruler.minor_length_m) * frame.px_per_m;
   const double band1 = 0.5 * (ruler.mark_start_m + 0.85 * ruler.minor_length_m) * frame.px_per_m;
-  dips = FindDips(along_profile(band0, band1, &origin), 0.5, 0.5 * settings.min_contrast_grey);
+  const std::vector<Dip> dips = FindDips(along_profile(band0, band1, &origin), 0.5, 0.5 * settings.min_contrast_grey);
   const double width_px = ruler.line_width_m * frame.px_per_m;
   int blurred = 0;
   std::vector<DetectedGraduation> found;

@@ -7,8 +7,10 @@
 //      edge are perpendicular), from the magnitude-weighted mean of 4 x the gradient angle;
 //   2. the straight edge: the largest step of the intensity projections along either axis; its bright side is the
 //      ruler body (unless the ruler file says the body is the darker);
-//   3. the graduations: dips of the projection along the ruler, first over the whole body side (for the pitch in
-//      pixels), then over the band where every graduation is dark; each must sit on the pitch grid.
+//   3. the pitch in pixels: the period of the autocorrelation of the projection along the ruler of the whole body
+//      side; then the graduations: dips of the projection over the band where every graduation is dark, each on the
+//      pitch grid.
+// The projections are anti-aliased (ruler_projection.h), so all of this works at any in-plane rotation.
 #pragma once
 
 #include <Eigen/Core>
@@ -54,6 +56,9 @@ struct DetectionSettings {
   double min_contrast_grey = 25.0;
   int min_graduations = 3;
   double max_clipped_image_fraction = 0.05;  // of the whole image at 255: saturated
+  // The pitch the camera and the distance t predict (f / t x pitch), when t is known: the pitch is then looked for
+  // within +-25 % of it only, and a ruler that repeats at no such period is not found.
+  std::optional<double> expected_pitch_px;
 };
 
 RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const Eigen::Vector2d& principal_point_px,

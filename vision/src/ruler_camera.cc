@@ -51,6 +51,7 @@ bool FiniteAtLeast(double value, double minimum) { return std::isfinite(value) &
 void ValidateOptions(const RenderOptions& o) {
   Require(o.supersample >= 1 && o.supersample <= 32, "supersample", o.supersample, "within 1..32");
   Require(FiniteAtLeast(o.blur_sigma_px, 0.0), "blur_sigma_px", o.blur_sigma_px, "finite and not negative");
+  Require(o.blur_subpixels >= 1 && o.blur_subpixels <= 8, "blur_subpixels", o.blur_subpixels, "within 1..8");
   Require(FiniteAtLeast(o.vignetting_power, 0.0), "vignetting_power", o.vignetting_power,
           "finite and not negative");
   Require(FiniteAtLeast(o.white_grey, 0.0), "white_grey", o.white_grey, "finite and not negative");
@@ -106,7 +107,9 @@ RenderedFrame RulerCamera::Render(const Eigen::Isometry3d& X_ruler_camera, const
   ValidatePose(X_ruler_camera, "pose X_ruler_camera");
   ValidateOptions(options);
   const detail::CornerGrid grid{&corner_rays_, corner_columns(), corner_rows()};
-  cv::Mat reflectance = cv::Mat::zeros(corner_rows() - 1, corner_columns() - 1, CV_32FC1);
+  // Sub-pixels only where the defocus needs them (RenderOptions::blur_subpixels).
+  const int subpixels = options.blur_sigma_px > 0.0 ? options.blur_subpixels : 1;
+  cv::Mat reflectance = cv::Mat::zeros((corner_rows() - 1) * subpixels, (corner_columns() - 1) * subpixels, CV_32FC1);
   const bool moving = !options.motion_m.isZero(0.0);
   const int steps = moving ? options.motion_steps : 1;
   for (int step = 0; step < steps; ++step) {
@@ -116,11 +119,12 @@ RenderedFrame RulerCamera::Render(const Eigen::Isometry3d& X_ruler_camera, const
       X.translation() += ((step + 0.5) / steps - 0.5) * options.motion_m;
       ValidatePose(X, "pose during the motion blur");
     }
-    detail::AccumulateReflectance(ruler_, grid, X, options.anti_aliasing, options.supersample,
+    detail::AccumulateReflectance(ruler_, grid, X, options.anti_aliasing, options.supersample, subpixels,
                                   1.0f / static_cast<float>(steps), &reflectance);
   }
   RenderedFrame frame;
-  detail::ExposeAndReadOut(camera_, options, reflectance, centre_radius2_, kMarginPx, seed, &frame.expected_grey,
+  detail::ExposeAndReadOut(camera_, options, detail::DefocusToPixels(reflectance, subpixels, options.blur_sigma_px),
+                           centre_radius2_, kMarginPx, seed, &frame.expected_grey,
                            &frame.image);
   frame.truth = detail::ComputeTruth(*this, X_ruler_camera);
   return frame;

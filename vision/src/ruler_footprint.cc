@@ -61,29 +61,87 @@ double SupersampledReflectance(const RulerSpec& ruler, const Eigen::Vector3d& or
   return sum * step * step;
 }
 
+// True, with the reflectance, when the pixel with these corners (on the ruler plane, in order around it) sees one
+// surface only: its four corners see the same reflectance and so does its mean over the area. (No feature of the
+// ruler is smaller than a pixel, so none can hide inside one without reaching a corner; a mixture averaging to
+// exactly a corner's level is a coincidence of measure zero, and would cost only the sub-pixel refinement.)
+bool UniformPixel(const RulerSpec& ruler, const Eigen::Vector2d& p00, const Eigen::Vector2d& p10,
+                  const Eigen::Vector2d& p11, const Eigen::Vector2d& p01, bool all_hit, double* reflectance) {
+  if (!all_hit) return false;
+  const double level = ReflectanceAt(ruler, p00.x(), p00.y());
+  if (ReflectanceAt(ruler, p10.x(), p10.y()) != level || ReflectanceAt(ruler, p11.x(), p11.y()) != level ||
+      ReflectanceAt(ruler, p01.x(), p01.y()) != level) {
+    return false;
+  }
+  if (MeanReflectanceOverQuad(ruler, {p00, p10, p11, p01}) != level) return false;
+  *reflectance = level;
+  return true;
+}
+
 }  // namespace
 
 void AccumulateReflectance(const RulerSpec& ruler, const CornerGrid& grid, const Eigen::Isometry3d& X_ruler_camera,
-                           AntiAliasing anti_aliasing, int supersample, float weight, cv::Mat* sum) {
+                           AntiAliasing anti_aliasing, int supersample, int subpixels, float weight, cv::Mat* sum) {
   const Eigen::Vector3d origin = X_ruler_camera.translation();
+  const int n = subpixels;
+  const double step = 1.0 / n;
+  // Directions and ruler-plane points of the (n + 1) x (n + 1) sub-pixel corners of one pixel, interpolated
+  // bilinearly between its corner directions (exact in the normalised image plane, see Direction()).
+  std::vector<Eigen::Vector3d> directions(static_cast<std::size_t>((n + 1) * (n + 1)));
+  std::vector<Eigen::Vector2d> points(directions.size());
+  std::vector<char> hit(directions.size());
+  double uniform = 0.0;
   CornerRow upper, lower;
   FillCornerRow(grid, 0, X_ruler_camera, &upper);
   for (int row = 0; row + 1 < grid.rows; ++row) {
     FillCornerRow(grid, row + 1, X_ruler_camera, &lower);
-    float* out = sum->ptr<float>(row);
     for (int column = 0; column + 1 < grid.columns; ++column) {
       const std::size_t i = static_cast<std::size_t>(column);
-      double reflectance = 0.0;
-      if (anti_aliasing == AntiAliasing::kAreaCoverage) {
-        if (upper.hit[i] && upper.hit[i + 1] && lower.hit[i] && lower.hit[i + 1]) {
-          reflectance = MeanReflectanceOverQuad(
-              ruler, {upper.points[i], upper.points[i + 1], lower.points[i + 1], lower.points[i]});
+      const Eigen::Vector3d &d00 = upper.directions[i], &d10 = upper.directions[i + 1];
+      const Eigen::Vector3d &d01 = lower.directions[i], &d11 = lower.directions[i + 1];
+      if (n > 1 && anti_aliasing == AntiAliasing::kAreaCoverage &&
+          UniformPixel(ruler, upper.points[i], upper.points[i + 1], lower.points[i + 1], lower.points[i],
+                       upper.hit[i] && upper.hit[i + 1] && lower.hit[i] && lower.hit[i + 1], &uniform)) {
+        // Most pixels see one surface only: their sub-pixels all have its reflectance, no need to cut them up.
+        for (int b = 0; b < n; ++b) {
+          float* out = sum->ptr<float>(row * n + b) + static_cast<std::ptrdiff_t>(column) * n;
+          for (int a = 0; a < n; ++a) out[a] += weight * static_cast<float>(uniform);
         }
-      } else {
-        reflectance = SupersampledReflectance(ruler, origin, upper.directions[i], upper.directions[i + 1],
-                                              lower.directions[i], lower.directions[i + 1], supersample);
+        continue;
       }
-      out[column] += weight * static_cast<float>(reflectance);
+      if (n == 1) {
+        // The pixel itself: its corners are the table's.
+        points = {upper.points[i], upper.points[i + 1], lower.points[i], lower.points[i + 1]};
+        hit = {upper.hit[i], upper.hit[i + 1], lower.hit[i], lower.hit[i + 1]};
+        directions = {d00, d10, d01, d11};
+      } else {
+        for (int b = 0; b <= n; ++b) {
+          const Eigen::Vector3d left = d00 + (b * step) * (d01 - d00);
+          const Eigen::Vector3d right = d10 + (b * step) * (d11 - d10);
+          for (int a = 0; a <= n; ++a) {
+            const std::size_t k = static_cast<std::size_t>(b * (n + 1) + a);
+            directions[k] = left + (a * step) * (right - left);
+            hit[k] = HitPlane(origin, directions[k], &points[k]) ? 1 : 0;
+          }
+        }
+      }
+      for (int b = 0; b < n; ++b) {
+        float* out = sum->ptr<float>(row * n + b) + static_cast<std::ptrdiff_t>(column) * n;
+        for (int a = 0; a < n; ++a) {
+          const std::size_t k00 = static_cast<std::size_t>(b * (n + 1) + a), k10 = k00 + 1;
+          const std::size_t k01 = k00 + static_cast<std::size_t>(n + 1), k11 = k01 + 1;
+          double reflectance = 0.0;
+          if (anti_aliasing == AntiAliasing::kAreaCoverage) {
+            if (hit[k00] && hit[k10] && hit[k01] && hit[k11]) {
+              reflectance = MeanReflectanceOverQuad(ruler, {points[k00], points[k10], points[k11], points[k01]});
+            }
+          } else {
+            reflectance = SupersampledReflectance(ruler, origin, directions[k00], directions[k10], directions[k01],
+                                                  directions[k11], supersample);
+          }
+          out[a] += weight * static_cast<float>(reflectance);
+        }
+      }
     }
     std::swap(upper, lower);
   }

@@ -20,10 +20,11 @@ struct CornerGrid {
   int rows;
 };
 
-// Adds weight x (mean reflectance of each pixel) to `sum` (CV_32FC1, (rows - 1) x (columns - 1)), the camera at
-// X_ruler_camera. A pixel with a corner whose ray misses the ruler plane (it looks above the horizon, or the lens
+// Adds weight x (mean reflectance of each pixel, or of each of its subpixels x subpixels equal sub-pixels) to `sum`
+// (CV_32FC1, (rows - 1) subpixels x (columns - 1) subpixels), the camera at X_ruler_camera. Sub-pixels are what the
+// defocus blur acts on (sensor_response.h). A pixel with a corner whose ray misses the ruler plane (it looks above the horizon, or the lens
 // model cannot be inverted there) sees nothing and adds 0.
 void AccumulateReflectance(const RulerSpec& ruler, const CornerGrid& grid, const Eigen::Isometry3d& X_ruler_camera,
-                           AntiAliasing anti_aliasing, int supersample, float weight, cv::Mat* sum);
+                           AntiAliasing anti_aliasing, int supersample, int subpixels, float weight, cv::Mat* sum);
 
 }  // namespace rmc::vision::detail

@@ -162,6 +162,9 @@ RulerMeasurement DetectFrame(MeasurerState& state, const cv::Mat& input, const M
   detail::DetectionSettings settings;
   settings.min_contrast_grey = state.options.min_edge_contrast_grey;
   settings.min_graduations = state.options.min_graduations;
+  // The pitch the camera and the displacement sensor predict: detection then looks for that period only (within
+  // +-25 %, which covers any tilt the measurement accepts).
+  if (prior.distance_m) settings.expected_pitch_px = state.camera.fx_px * state.ruler.pitch_m / *prior.distance_m;
   const detail::RulerDetection detection = detail::DetectRuler(image, state.ruler, state.principal_point(), settings);
   if (detection.status != MeasurementStatus::kOk) return detail::Failure(detection.status, detection.reason, false);
 
@@ -254,6 +257,7 @@ void RulerMeasurer::Reset() {
   state_->period = 0;
   state_->unmeasured_step_m = 0.0;
   state_->blur_px = 1.0;
+  state_->carried.Clear();
 }
 
 RulerMeasurement RulerMeasurer::Detect(const cv::Mat& image, const MeasurementPrior& prior) {

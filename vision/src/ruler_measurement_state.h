@@ -25,6 +25,27 @@ struct TrackedGraduation {
   MovingEdgeLine upper;   // x = k pitch + width / 2
 };
 
+// The ruler plane's orientation to carry over (MeasurementPrior::same_orientation): the optical axis in ruler
+// coordinates of the frames since the orientation last changed (side-fitted, or checked by side edges), averaged with
+// each component weighted by the inverse of its variance. Its x moves with the tilt about the ruler's y, its y and z
+// with the tilt about the ruler's x.
+struct CarriedPlane {
+  Eigen::Array3d weighted_sum = Eigen::Array3d::Zero();
+  Eigen::Array3d weight = Eigen::Array3d::Zero();  // rad^-2
+  int frames = 0;
+
+  void Add(const Eigen::Vector3d& axis, double about_x_sigma_rad, double about_y_sigma_rad) {
+    const double about_x = 1.0 / (about_x_sigma_rad * about_x_sigma_rad);
+    const Eigen::Array3d w(1.0 / (about_y_sigma_rad * about_y_sigma_rad), about_x, about_x);
+    weighted_sum += w * axis.array();
+    weight += w;
+    ++frames;
+  }
+  Eigen::Vector3d axis() const { return Eigen::Vector3d(weighted_sum / weight).normalized(); }
+  Eigen::Array3d variance() const { return weight.inverse(); }  // rad^2, of each component of axis()
+  void Clear() { *this = CarriedPlane{}; }
+};
+
 struct MeasurerState {
   MeasurerState(RulerSpec ruler_in, CameraModel camera_in, MeasurementOptions options_in);
 
@@ -46,6 +67,8 @@ struct MeasurerState {
   std::optional<double> axis_x_m;
   int period = 0;
   double unmeasured_step_m = 0.0;
+
+  CarriedPlane carried;  // the ruler plane to carry over (MeasurementPrior::same_orientation)
 
   Eigen::Vector2d principal_point() const { return {camera.cx_px, camera.cy_px}; }
 };

@@ -37,6 +37,21 @@ double Falloff(double radius2, double power) {
 
 }  // namespace
 
+cv::Mat DefocusToPixels(const cv::Mat& reflectance, int subpixels, double blur_sigma_px) {
+  cv::Mat blurred = reflectance;
+  if (blur_sigma_px > 0.0) {
+    const double sigma = blur_sigma_px * subpixels;
+    cv::GaussianBlur(reflectance, blurred, cv::Size(0, 0), sigma, sigma, cv::BORDER_REFLECT);
+  }
+  if (subpixels == 1) return blurred;
+  // Each pixel integrates the blurred irradiance over its area: the mean of its sub-pixels (INTER_AREA with an
+  // integer factor is exactly that block mean).
+  cv::Mat pixels;
+  cv::resize(blurred, pixels, cv::Size(reflectance.cols / subpixels, reflectance.rows / subpixels), 0.0, 0.0,
+             cv::INTER_AREA);
+  return pixels;
+}
+
 void ExposeAndReadOut(const CameraModel& camera, const RenderOptions& options, const cv::Mat& reflectance,
                       const std::vector<float>& centre_radius2, int margin, uint64_t seed, cv::Mat* expected_grey,
                       cv::Mat* image) {
@@ -56,10 +71,6 @@ void ExposeAndReadOut(const CameraModel& camera, const RenderOptions& options, c
       const double falloff = Falloff(radius2[column], options.vignetting_power);
       out[column] = static_cast<float>(in[column] * falloff * white_electrons);
     }
-  }
-  if (options.blur_sigma_px > 0.0) {
-    cv::GaussianBlur(electrons, electrons, cv::Size(0, 0), options.blur_sigma_px, options.blur_sigma_px,
-                     cv::BORDER_REFLECT);
   }
   const cv::Mat on_sensor = electrons(cv::Rect(margin, margin, camera.width_px, camera.height_px));
 

@@ -70,6 +70,15 @@ class C500cEmulator {
   // Hangs up the line at once (the host reads a hang-up); after `down_time` a new terminal appears (at link_path).
   void Disconnect(std::chrono::milliseconds down_time);
 
+  // ---- The teach pendant (what the operator does by hand, not over the line).
+  // Jogs the arm to `target_rad` (model joint angles) with one joint motion per joint that changes, at the current
+  // speed, queued after any motion under way: the host sees it in w0/w2/w4 like any other motion, and the arm comes
+  // to rest through EmulatedArm::Settle. Each joint ends within the wire's 0.00005 deg of the target (the motions are
+  // the shell's own `joint` commands). Returns "" when the motions are queued, otherwise the controller's error text
+  // (a target beyond a joint limit, checked first, or arm power off), and then nothing moves. Line faults (lost or
+  // failed commands) do not apply: the pendant is not on the line.
+  std::string Jog(const JointVector& target_rad);
+
   // ---- State.
   JointVector actual_joints() const;
   bool moving() const;

@@ -7,7 +7,8 @@
 //   2. anti-aliasing: the exact area-weighted reflectance over each footprint (RulerSpec's area coverage), or, to
 //      cross-check it, point samples on an N x N grid per pixel;
 //   3. motion blur: the average of such images along the displacement during the exposure;
-//   4. light: reflectance x cos^n vignetting x the illumination -> photo-electrons; defocus blur (Gaussian);
+//   4. defocus blur (Gaussian) of the reflectance on a grid of sub-pixels, integrated over each pixel; light:
+//      reflectance x cos^n vignetting x the illumination -> photo-electrons;
 //      occluders; shot noise (Poisson), full-well clipping, gain, read noise (Gaussian), black level, rounding and
 //      clipping to 0..255.
 // Every random number comes from one generator seeded by the caller: the same seed gives the same image.
@@ -59,6 +60,10 @@ struct RenderOptions {
   int supersample = 4;  // per axis, for kSupersampling, 1..32
 
   double blur_sigma_px = 0.0;      // defocus, Gaussian; 0 = sharp
+  // The defocus acts on the image before the pixels integrate it: the renderer computes the reflectance of
+  // blur_subpixels x blur_subpixels sub-pixels per pixel, blurs those and averages them (1..8). 1 blurs the pixel
+  // grid instead: 16 times faster at 4, but a blurred edge then moves by up to 0.011 px with its sub-pixel phase.
+  int blur_subpixels = 4;
   double vignetting_power = 4.0;   // irradiance falls as cos^n of the angle off the axis; 0 = none
   // The illumination: grey levels above black of a reflectance-1 surface on the optical axis at the camera's own
   // exposure and gain 1. 250 with the default ruler (0.8 / 0.2) gives a graduation contrast of 150 grey levels.

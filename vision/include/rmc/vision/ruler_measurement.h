@@ -11,14 +11,15 @@
 //      (Gaussian-blurred, linear shading along the line) to the raw pixels around it, in undistorted ("ideal")
 //      pixel coordinates; outlier scanlines (occlusion, dust) are dropped. A graduation's centre line is the
 //      mid-line of its two edges, which cancels any blur or threshold bias common to both;
-//   4. geometry: the signed distances of the principal point from the graduation's centre line and from the
-//      edge, the edge's direction, the metric scale (pixel / f * t), the graduation's absolute index from the
-//      prior expected position and the mark pattern in view.
+//   4. geometry: the ruler plane's orientation from the fitted lines, c's distances in that plane from the
+//      graduation's centre line and from the edge (metres at the sensor's t), the direction of the ruler's x at c,
+//      the graduation's absolute index from the prior expected position and the mark pattern in view.
 //
 // Output convention (core/include/rmc/core/ruler_model.h, RulerOffset): the optical axis pierces the ruler plane at
-// c; offset = [c_x - k pitch, c_y, t] for the graduation k nearest c. The metric conversion assumes the camera looks
-// perpendicularly at the ruler (the RMC measurement head): a tilt alpha changes an offset read a distance d from c
-// by about d / t x alpha of itself (the edge's, with c 3 mm from it at t = 50 mm: 4 um per 1.5 degrees).
+// c; offset = [c_x - k pitch, c_y, t] for the graduation k nearest c. The camera may be tilted: the ruler plane's
+// orientation comes from the fitted lines themselves (the graduations' convergence and the straight edge; the edges
+// of the outermost graduations in view on either side sharpen it), and the offsets are distances in that plane
+// (docs/vision.md, "Tilted camera").
 //
 // A frame that cannot be measured gets a failure status with a reason and NaN figures, never a plausible number.
 #pragma once
@@ -80,6 +81,16 @@ struct MeasurementOptions {
   double max_scale_mismatch = 0.03;     // |measured pitch / predicted pitch - 1| when t is given
   double max_width_error = 0.3;         // |fitted graduation width / nominal - 1|
 
+  // The camera's tilt. true: the ruler plane's orientation is estimated from the fitted lines and the offsets are
+  // read in that plane; false: the view is taken as perpendicular (the conversion before the tilt was estimated,
+  // off by about d / t x the tilt at a distance d from c).
+  bool estimate_tilt = true;
+  // Also fit both edges of one graduation far out on either side (4 more fits, 1.7 ms on the lab camera): the
+  // graduations' convergence, which gives the tilt about the ruler's x axis, is then measured over the image's
+  // width instead of one pitch, ten times more precisely, and their positions give the tilt about its y
+  // (docs/vision.md, "Tilted camera"). Without them the tilt is noisy enough to cost 0.26 um at c_y = 2.3 mm.
+  bool fit_side_graduations = true;
+
   // When there is no prior and no previous frame, the graduation index is known only modulo the mark period;
   // set this to where the measurement starts (the RMC teaches the camera centred on graduation 0, paper
   // section 2) to get an absolute index from the first frame.
@@ -99,6 +110,13 @@ struct MeasurementPrior {
   std::optional<double> step_x_m;
   // The displacement sensor's distance t along the axis. Without it the scale comes from the measured pitch.
   std::optional<double> distance_m;
+  // A promise: the camera has only translated relative to the ruler since the previous frame measured by this
+  // measurer (a step along an RMC line: the controller keeps the orientation, the real robot's changes by ~1e-6 rad
+  // a step). The ruler plane's orientation of the frames since the last change is then carried over instead of
+  // fitting the side graduations again (1.8 ms): the tracked pair and one edge of a graduation far out on either
+  // side (0.5 ms) check it, and a frame that disagrees with it beyond their noise (5 sigma) is measured afresh, side
+  // graduations included (docs/vision.md, "Tilted camera"). false: everything is estimated from this frame alone.
+  bool same_orientation = false;
 };
 
 // One line the measurement followed, for drawing and diagnosis. Pixel coordinates of the image as it is
@@ -165,7 +183,18 @@ struct RulerMeasurement {
   double distance_m = kNaN;  // t: the prior's, or from the measured pitch when none was given
   bool distance_from_pitch = false;
   double pitch_px = kNaN;   // measured spacing of the two tracked graduations
-  double metres_per_px = kNaN;
+  double metres_per_px = kNaN;  // on the ruler along its x at c, per ideal pixel
+
+  // The ruler plane as the image shows it: the optical axis in ruler coordinates (a unit vector, z < 0; (0, 0, -1)
+  // for a perpendicular view), the tilt (angle between the axis and the ruler's normal), and how many graduation
+  // edges determined it (4: the tracked pair alone, 8: with the outermost graduation on either side).
+  Eigen::Vector3d axis_in_ruler = Eigen::Vector3d::Constant(kNaN);
+  double tilt_rad = kNaN;
+  int tilt_lines = 0;
+  // 0: the plane's orientation was estimated from this frame's lines. n > 0: carried over from the n frames before
+  // (MeasurementPrior::same_orientation), the weighted mean of their planes; tilt_lines is then 6, the pair's 4
+  // edges and one edge a side that checked it, and rotation_rad still comes from this frame's straight edge.
+  int plane_carried_frames = 0;
   Eigen::Vector3d offset_m() const { return {along_m, edge_m, distance_m}; }  // core's RulerOffset
 
   MeasurementQuality quality;
