@@ -27,11 +27,11 @@
 namespace rmc::vision {
 namespace {
 
+using testing::kLabCamera;
+using testing::kLabRuler;
 using testing::Realistic;
 
 const std::string kSourceDir = RMC_SOURCE_DIR;
-const std::string kLabRuler = kSourceDir + "/config/rulers/lab_600mm_1mm.yaml";
-const std::string kLabCamera = kSourceDir + "/config/cameras/pulnix_1x.yaml";
 
 // The lab's camera (1280 x 1024, a pixel sees 10 um of ruler at 50 mm, a slight barrel distortion) over the lab's
 // ruler, from their files.

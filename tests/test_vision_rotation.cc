@@ -26,11 +26,11 @@
 namespace rmc::vision {
 namespace {
 
+using testing::kLabCamera;
+using testing::kLabRuler;
 using testing::Realistic;
 
 const std::string kSourceDir = RMC_SOURCE_DIR;
-const std::string kLabRuler = kSourceDir + "/config/rulers/lab_600mm_1mm.yaml";
-const std::string kLabCamera = kSourceDir + "/config/cameras/pulnix_1x.yaml";
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDegree = kPi / 180.0;

@@ -436,5 +436,26 @@ TEST(TiltedRulerMeasurement, AtTheRulersEndTheSideGraduationsOfOneSideAreNotUsed
   }
 }
 
+// A pivot turn of the lab's plan at the ruler's last graduation (config/campaigns/a465_lab_12.yaml, placement 1):
+// tilted 25 deg, so that in the image the straight edge leans against the graduations' normal by several degrees.
+// The first-frame detection took one direction for both, smeared the edge over its projection and refused the frame
+// ("no straight edge in view: the largest step ... 80 grey levels") in the lab simulator; with each family's own
+// direction the frame is measured.
+TEST(TiltedRulerMeasurement, DetectsTheEdgeWhereThePerspectiveLeansItAgainstTheGraduations) {
+  const Rig& rig = SharedRig();
+  for (const auto& [tilt_x_deg, tilt_y_deg, yaw_rad] : {std::tuple{25.0, 0.0, -0.21}, std::tuple{-25.0, 0.0, 0.6},
+                                                         std::tuple{18.0, 18.0, 1.2}}) {
+    const Eigen::Isometry3d pose = TiltedPose(0.5996, 0.4e-3, yaw_rad, tilt_x_deg * kDegree, tilt_y_deg * kDegree);
+    const RenderedFrame frame = rig.synthetic.Render(pose, Realistic(), 621);
+    const MeasurementTruth& truth = frame.truth.measurement;
+    RulerMeasurer measurer(rig.ruler, rig.camera);
+    const RulerMeasurement m = measurer.Measure(frame.image, TruthPrior(truth));
+    ASSERT_TRUE(m.ok()) << tilt_x_deg << " " << tilt_y_deg << ": " << StatusName(m.status) << ": " << m.reason;
+    EXPECT_EQ(m.graduation, truth.nearest_graduation);
+    EXPECT_NEAR(m.along_m, truth.offset_m.x(), 5 * kTargetM) << tilt_x_deg << " " << tilt_y_deg;
+    EXPECT_NEAR(m.edge_m, truth.offset_m.y(), 5 * kTargetM) << tilt_x_deg << " " << tilt_y_deg;
+  }
+}
+
 }  // namespace
 }  // namespace rmc::vision

@@ -2,11 +2,17 @@
 // program.)
 #pragma once
 
+#include <string>
+
 #include "rmc/vision/camera_model.h"
 #include "rmc/vision/ruler_camera.h"
 #include "rmc/vision/ruler_spec.h"
 
 namespace rmc::testing {
+
+// The lab's ruler and camera files (config/), as the vision tests load them.
+inline const std::string kLabRuler = std::string(RMC_SOURCE_DIR) + "/config/rulers/lab_600mm_1mm.yaml";
+inline const std::string kLabCamera = std::string(RMC_SOURCE_DIR) + "/config/cameras/pulnix_1x.yaml";
 
 // The lab camera of docs/vision.md (1X lens, 10 um pixels, 50 mm standoff), cut to `width` x `height` pixels so
 // that tests stay fast, principal point in the middle, no distortion unless asked for.

@@ -93,6 +93,31 @@ double AxisAngle(const cv::Mat& small, double min_magnitude) {
   return 0.25 * std::atan2(s4, c4);
 }
 
+// The mean direction of one family of edges: the gradients within 20 degrees of `angle` (modulo 180), by the doubled
+// angle weighted by the squared magnitude. The two families (the graduations' sides, the straight edge) are
+// perpendicular on the ruler but not in the image of a tilted camera (perspective), where the edge can lean by
+// several degrees from the graduations' normal; AxisAngle's mean of both is then off for each.
+double FamilyAngle(const cv::Mat& gx, const cv::Mat& gy, double angle, double min_magnitude) {
+  const float min_square = static_cast<float>(min_magnitude * min_magnitude);
+  const double cos_limit = std::cos(2.0 * 20.0 * 3.14159265358979323846 / 180.0);
+  const double c0 = std::cos(2.0 * angle), s0 = std::sin(2.0 * angle);
+  double c2_sum = 0.0, s2_sum = 0.0;
+  for (int v = 0; v < gx.rows; ++v) {
+    const float* x = gx.ptr<float>(v);
+    const float* y = gy.ptr<float>(v);
+    for (int u = 0; u < gx.cols; ++u) {
+      const float xx = x[u] * x[u], yy = y[u] * y[u];
+      const float square = xx + yy;
+      if (square < min_square) continue;
+      const double c2 = xx - yy, s2 = 2.0 * x[u] * y[u];  // m^2 cos(2 phi), m^2 sin(2 phi)
+      if ((c2 * c0 + s2 * s0) < cos_limit * square) continue;
+      c2_sum += c2;
+      s2_sum += s2;
+    }
+  }
+  return c2_sum == 0.0 && s2_sum == 0.0 ? angle : 0.5 * std::atan2(s2_sum, c2_sum);
+}
+
 // Largest step of a profile: mean of `w` bins after minus `w` bins before; its bin boundary and signed height.
 struct Step {
   double bin = 0.0;
@@ -214,8 +239,15 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
   // in the Scharr derivative of the halved, and thereby blurred, image: its weights are 3, 10, 3 over two pixels)
   // are noise or shading.
   const double angle = AxisAngle(small, 4.0 * settings.min_contrast_grey);
-  const Eigen::Vector2d e1(std::cos(angle), std::sin(angle));
-  const Eigen::Vector2d e2(-std::sin(angle), std::cos(angle));
+  // Each family's own direction (FamilyAngle): the straight edge's step is then sharp in its projection however the
+  // perspective leans it against the graduations.
+  cv::Mat gx, gy;
+  cv::Scharr(small, gx, CV_32F, 1, 0);
+  cv::Scharr(small, gy, CV_32F, 0, 1);
+  const double angle1 = FamilyAngle(gx, gy, angle, 4.0 * settings.min_contrast_grey);
+  const double angle2 = FamilyAngle(gx, gy, angle + 0.5 * 3.14159265358979323846, 4.0 * settings.min_contrast_grey);
+  const Eigen::Vector2d e1(std::cos(angle1), std::sin(angle1));
+  const Eigen::Vector2d e2(std::cos(angle2), std::sin(angle2));
 
   // Projections of the halved image onto both axes.
   const Eigen::Vector2d corners[4] = {{0.0, 0.0}, {small.cols - 1.0, 0.0}, {0.0, small.rows - 1.0},
