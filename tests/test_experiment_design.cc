@@ -12,6 +12,7 @@
 
 #include "rmc/core/campaign_plan.h"
 #include "rmc/core/ceres_calibration.h"
+#include "rmc/core/campaign_simulation.h"
 #include "rmc/core/experiment_design.h"
 #include "test_files.h"
 
@@ -101,6 +102,33 @@ TEST(ExperimentDesign, APlacementOutOfReachIsInfeasibleWithTheReason) {
   EXPECT_FALSE(c.feasible);
   EXPECT_THAT(c.problem, HasSubstr("cannot be reached"));
   EXPECT_EQ(c.information.size(), 0);
+}
+
+// A placement whose images need a larger joint move than the daemon allows is infeasible, with the joint named: the
+// first placement's largest move (the return from the line's end to its pivot step, or a turn) against a limit just
+// below it, then just above it.
+TEST(ExperimentDesign, APlacementThatNeedsALargerJointMoveThanAllowedIsInfeasible) {
+  const CampaignPlan plan = NineHoles();
+  DesignOptions options = OptionsOf(plan);
+  const DesignEvaluator unlimited(plan.nominal, options);
+  const CandidateInformation reference = unlimited.Evaluate(plan.placements[0]);
+  ASSERT_TRUE(reference.feasible) << reference.problem;
+  const SimulatedCampaign simulated = SimulateRulerCampaign(plan.nominal, plan.nominal, {plan.placements[0]}, {});
+  double largest = 0.0;
+  size_t joint = 0;
+  for (size_t k = 1; k < simulated.campaign.ruler.size(); ++k) {
+    for (size_t j = 0; j < 6; ++j) {
+      const double change = std::abs(simulated.campaign.ruler[k].q[j] - simulated.campaign.ruler[k - 1].q[j]);
+      if (change > largest) largest = change, joint = j;
+    }
+  }
+  options.max_joint_step_rad.fill(10.0);
+  options.max_joint_step_rad[joint] = 0.9 * largest;
+  const CandidateInformation refused = DesignEvaluator(plan.nominal, options).Evaluate(plan.placements[0]);
+  EXPECT_FALSE(refused.feasible);
+  EXPECT_THAT(refused.problem, HasSubstr("joint " + std::to_string(joint + 1) + " would move by"));
+  options.max_joint_step_rad[joint] = 1.1 * largest;
+  EXPECT_TRUE(DesignEvaluator(plan.nominal, options).Evaluate(plan.placements[0]).feasible);
 }
 
 TEST(ExperimentDesign, ThePlannerImprovesItsIndexAtEveryPickAndBeatsTheHandMadePlan) {

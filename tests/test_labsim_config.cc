@@ -42,7 +42,7 @@ std::string ErrorOf(const std::string& text) {
 
 TEST(LabsimConfig, TheShippedLabConfigurationLoads) {
   const LabsimConfig config = LoadLabsimConfig(kFolder + "/a465_lab.yaml");
-  EXPECT_EQ(config.plan.placements.size(), 12u);  // config/campaigns/a465_lab_12.yaml
+  EXPECT_EQ(config.plan.placements.size(), 16u);  // config/campaigns/a465_lab_16.yaml
   EXPECT_EQ(config.plan.nominal.name, "crs_a465");
   EXPECT_EQ(config.camera.width_px, 1280);
   EXPECT_DOUBLE_EQ(config.ruler.pitch_m, 1e-3);

@@ -50,7 +50,7 @@ LabsimConfig TestConfig() {
   std::stringstream text;
   text << file.rdbuf();
   std::string yaml = text.str();
-  const std::string twelve = "plan: ../campaigns/a465_lab_12.yaml";
+  const std::string twelve = "plan: ../campaigns/a465_lab_16.yaml";
   EXPECT_NE(yaml.find(twelve), std::string::npos);
   if (yaml.find(twelve) != std::string::npos) yaml.replace(yaml.find(twelve), twelve.size(), "plan: ../campaigns/a465_lab.yaml");
   LabsimConfig config = ParseLabsimConfig(yaml, folder + "/a465_lab.yaml", folder);

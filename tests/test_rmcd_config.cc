@@ -59,7 +59,7 @@ TEST(RmcdConfig, LabFileLoads) {
   const RmcdConfig config = LoadRmcdConfig(kConfigFolder + "/rmcd.yaml");
   EXPECT_EQ(config.nominal.name, "crs_a465");
   EXPECT_EQ(config.nominal.tool.z, 0.150);  // the plan's camera as the tool
-  EXPECT_EQ(config.placements.size(), 12u);  // config/campaigns/a465_lab_12.yaml
+  EXPECT_EQ(config.placements.size(), 16u);  // config/campaigns/a465_lab_16.yaml
   EXPECT_EQ(config.placements[0].steps, 60);
   EXPECT_EQ(config.camera.width_px, 1280);
   EXPECT_EQ(config.ruler.pitch_m, 1e-3);

@@ -436,7 +436,7 @@ TEST(TiltedRulerMeasurement, AtTheRulersEndTheSideGraduationsOfOneSideAreNotUsed
   }
 }
 
-// A pivot turn of the lab's plan at the ruler's last graduation (config/campaigns/a465_lab_12.yaml, placement 1):
+// A pivot turn of the lab's plan at the ruler's last graduation (config/campaigns/a465_lab_16.yaml, placement 1):
 // tilted 25 deg, so that in the image the straight edge leans against the graduations' normal by several degrees.
 // The first-frame detection took one direction for both, smeared the edge over its projection and refused the frame
 // ("no straight edge in view: the largest step ... 80 grey levels") in the lab simulator; with each family's own

@@ -3,7 +3,7 @@
 schema: rmc-rmcd/1
 # The campaign: its placements and steps, and the nominal robot with the camera as its tool (the plan's robot file
 # and tool). A `robot:` key would replace that robot (it must carry the camera as its tool).
-plan: ../campaigns/a465_lab_12.yaml
+plan: ../campaigns/a465_lab_16.yaml
 camera: ../cameras/pulnix_1x.yaml
 ruler: ../rulers/lab_600mm_1mm.yaml
 sensor: ../sensors/lab_laser_triangulation.yaml

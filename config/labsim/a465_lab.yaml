@@ -1,11 +1,11 @@
-# The simulated lab of the CRS A465 (docs/labsim.md): the lab's campaign plan (twelve placements of the 600 mm
-# ruler, config/campaigns/a465_lab_12.yaml: the nominal robot with the measurement head as its tool, the placements,
+# The simulated lab of the CRS A465 (docs/labsim.md): the lab's campaign plan (sixteen placements of the 600 mm
+# ruler, config/campaigns/a465_lab_16.yaml: the nominal robot with the measurement head as its tool, the placements,
 # the placement errors, the teach posture), the measurement head's camera, ruler and displacement sensor, the
 # A465's repeatability, and a controller at its real speed. Start it with
 #   build/daemon/labsim/rmc-labsim --config config/labsim/a465_lab.yaml --verbose
 # then a465-bridge on the link below (docs/labsim.md, "By hand").
 schema: rmc-labsim/1
-plan: ../campaigns/a465_lab_12.yaml
+plan: ../campaigns/a465_lab_16.yaml
 # The truth is the plan's own: random deviations of 0.1 mm and 0.1 mrad (seed 3). To replace it:
 #   truth: {random: {length_m: 1e-4, angle_rad: 1e-4, seed: 5}}
 camera: ../cameras/pulnix_1x.yaml

@@ -95,6 +95,19 @@ CandidateInformation DesignEvaluator::Evaluate(const RulerPlacement& placement) 
     out.problem = e.what();
     return out;
   }
+  // Every move within the per-joint step the daemon allows (the images are in the order the robot takes them).
+  const std::vector<RulerObservation>& images = simulated.campaign.ruler;
+  for (size_t k = 1; k < images.size(); ++k) {
+    for (size_t j = 0; j < 6; ++j) {
+      const double change = std::abs(images[k].q[j] - images[k - 1].q[j]);
+      if (change > options_.max_joint_step_rad[j]) {
+        out.problem = "image " + std::to_string(k) + ": joint " + std::to_string(j + 1) + " would move by " +
+                      std::to_string(change) + " rad, more than max_joint_step_rad " +
+                      std::to_string(options_.max_joint_step_rad[j]) + " (a wrist unwinding at its limit)";
+        return out;
+      }
+    }
+  }
   simulated.campaign.noise = options_.simulation.noise;
   const Eigen::MatrixXd factor =
       ProjectedInformationFactor(nominal_, simulated.campaign, indices_, options_.calibration);

@@ -21,6 +21,8 @@
 //     gauge of relative measurements).
 #pragma once
 
+#include <array>
+
 #include <string>
 #include <vector>
 
@@ -44,6 +46,11 @@ struct DesignOptions {
   // placement is still feasible when the ruler lies a few millimetres off and the real robot differs from the
   // nominal one (a placement that needs the last degree of a joint's range fails in the lab).
   double joint_limit_margin_rad = 0.05;
+  // The largest change of each joint between consecutive images that a candidate may need (rad, joints 1..6): the lab
+  // daemon refuses larger moves (config/daemon/rmcd.yaml, safety.max_joint_step_rad), and a wrist that must unwind
+  // by most of a turn at its joint limit sweeps the camera round the forearm, close to the table. The default is the
+  // lab file's: the returns to a pivot step and the turns need up to 1.5 rad; joint 6 only rolls the camera.
+  std::array<double, 6> max_joint_step_rad{2.0, 2.0, 2.0, 2.0, 2.0, 6.0};
   int validation_configurations = 300;
   uint64_t validation_seed = 20261212;
 };
