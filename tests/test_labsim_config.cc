@@ -66,6 +66,7 @@ TEST(LabsimConfig, DefaultsWhereTheFileIsSilent) {
   EXPECT_EQ(config.emulator.link_path, "");
   EXPECT_EQ(config.op.mode, OperatorMode::kAuto);
   EXPECT_DOUBLE_EQ(config.render.blur_sigma_px, 0.7);
+  EXPECT_EQ(config.render.blur_subpixels, 1);  // the defocus on the pixel grid: fast, and exact enough for 10 um noise
   // The plan's repeatability and teach posture.
   EXPECT_DOUBLE_EQ(config.joint_repeatability_rad, config.plan.simulation.noise.joint_repeatability_rad);
   EXPECT_EQ(config.emulator.initial_joints_rad, config.plan.simulation.teach_posture);
@@ -117,6 +118,10 @@ TEST(LabsimConfig, ProblemsAreNamedByFileLineAndKey) {
   EXPECT_EQ(ErrorOf(kMinimal + "operator:\n  mode: sometimes\n"),
             "lab.yaml:7: operator.mode: must be auto or manual, got 'sometimes'");
   EXPECT_NE(ErrorOf(kMinimal + "seed: 1.5\n").find("lab.yaml:6: seed: must be a whole number"), std::string::npos);
+  EXPECT_NE(ErrorOf(kMinimal + "image:\n  blur_subpixels: 9\n").find("image.blur_subpixels: must be a whole number from 1 to 8"),
+            std::string::npos)
+      << ErrorOf(kMinimal + "image:\n  blur_subpixels: 9\n");
+  EXPECT_EQ(Parse(kMinimal + "image:\n  blur_subpixels: 4\n").render.blur_subpixels, 4);
   EXPECT_NE(ErrorOf(kMinimal + "faults:\n  drop_frames: {count: 1, probability: 2}\n")
                 .find("lab.yaml:7: faults.drop_frames: probability: must be 0 to 1"),
             std::string::npos);

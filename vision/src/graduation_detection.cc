@@ -69,18 +69,15 @@ constexpr double kMinBinWeight = 4.0;
 
 // The orientation of the ruler's axes modulo 90 degrees: gradients of the graduations' edges and of the straight
 // edge all point along the two axes, so 4 x their angle agrees; weighted by the squared magnitude.
-double AxisAngle(const cv::Mat& small, double min_magnitude) {
-  cv::Mat gx, gy;
-  // Scharr, not Sobel: on steps as sharp as the halved image's, the 3 x 3 Sobel turns the gradient by up to 0.85
-  // degree near 22.5 degrees; Scharr's kernel is isotropic to about 0.1 degree.
-  cv::Scharr(small, gx, CV_32F, 1, 0);
-  cv::Scharr(small, gy, CV_32F, 0, 1);
+// gx, gy: Scharr derivatives of the halved image (Scharr, not Sobel: on steps as sharp as the halved image's, the
+// 3 x 3 Sobel turns the gradient by up to 0.85 degree near 22.5 degrees; Scharr's kernel is isotropic to about 0.1).
+double AxisAngle(const cv::Mat& gx, const cv::Mat& gy, double min_magnitude) {
   const float min_square = static_cast<float>(min_magnitude * min_magnitude);
   double c4 = 0.0, s4 = 0.0;
-  for (int v = 0; v < small.rows; ++v) {
+  for (int v = 0; v < gx.rows; ++v) {
     const float* x = gx.ptr<float>(v);
     const float* y = gy.ptr<float>(v);
-    for (int u = 0; u < small.cols; ++u) {
+    for (int u = 0; u < gx.cols; ++u) {
       const float xx = x[u] * x[u], yy = y[u] * y[u];
       const float square = xx + yy;
       if (square < min_square) continue;
@@ -238,12 +235,12 @@ RulerDetection DetectRuler(const cv::Mat& image, const RulerSpec& ruler, const E
   // Gradients under half of what the weakest step of interest gives (a step of min_contrast is about 8 x min_contrast
   // in the Scharr derivative of the halved, and thereby blurred, image: its weights are 3, 10, 3 over two pixels)
   // are noise or shading.
-  const double angle = AxisAngle(small, 4.0 * settings.min_contrast_grey);
-  // Each family's own direction (FamilyAngle): the straight edge's step is then sharp in its projection however the
-  // perspective leans it against the graduations.
   cv::Mat gx, gy;
   cv::Scharr(small, gx, CV_32F, 1, 0);
   cv::Scharr(small, gy, CV_32F, 0, 1);
+  const double angle = AxisAngle(gx, gy, 4.0 * settings.min_contrast_grey);
+  // Each family's own direction (FamilyAngle): the straight edge's step is then sharp in its projection however the
+  // perspective leans it against the graduations.
   const double angle1 = FamilyAngle(gx, gy, angle, 4.0 * settings.min_contrast_grey);
   const double angle2 = FamilyAngle(gx, gy, angle + 0.5 * 3.14159265358979323846, 4.0 * settings.min_contrast_grey);
   const Eigen::Vector2d e1(std::cos(angle1), std::sin(angle1));
