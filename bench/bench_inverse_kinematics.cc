@@ -77,9 +77,13 @@ Targets MakeTargets(const RobotModel& model) {
   return targets;
 }
 
-void BM_PieperAllSolutions(benchmark::State& state, const std::string& name) {
+// Where the processor has AVX2 (core/src/ik_candidates.h), the closed-form stage runs in that build; the
+// "/baseline" variants keep the baseline x86-64 build, which every x86-64 processor runs.
+void BM_PieperAllSolutions(benchmark::State& state, const std::string& name, bool use_avx2) {
   const RobotModel model = name == "general_quartic" ? GeneralArm() : Robot(name);
-  const InverseKinematics ik(model);
+  IkOptions options;
+  options.use_avx2 = use_avx2;
+  const InverseKinematics ik(model, options);
   const Targets targets = MakeTargets(model);
   size_t k = 0;
   size_t solutions = 0;
@@ -90,13 +94,17 @@ void BM_PieperAllSolutions(benchmark::State& state, const std::string& name) {
   }
   state.counters["solutions"] = static_cast<double>(solutions) / static_cast<double>(state.iterations());
 }
-BENCHMARK_CAPTURE(BM_PieperAllSolutions, crs_a465, std::string("crs_a465"));
-BENCHMARK_CAPTURE(BM_PieperAllSolutions, kuka_kr15_2, std::string("kuka_kr15_2"));
-BENCHMARK_CAPTURE(BM_PieperAllSolutions, puma560, std::string("puma560"));
-BENCHMARK_CAPTURE(BM_PieperAllSolutions, general_quartic, std::string("general_quartic"));
+BENCHMARK_CAPTURE(BM_PieperAllSolutions, crs_a465, std::string("crs_a465"), true);
+BENCHMARK_CAPTURE(BM_PieperAllSolutions, kuka_kr15_2, std::string("kuka_kr15_2"), true);
+BENCHMARK_CAPTURE(BM_PieperAllSolutions, puma560, std::string("puma560"), true);
+BENCHMARK_CAPTURE(BM_PieperAllSolutions, general_quartic, std::string("general_quartic"), true);
+BENCHMARK_CAPTURE(BM_PieperAllSolutions, crs_a465/baseline, std::string("crs_a465"), false);
+BENCHMARK_CAPTURE(BM_PieperAllSolutions, kuka_kr15_2/baseline, std::string("kuka_kr15_2"), false);
+BENCHMARK_CAPTURE(BM_PieperAllSolutions, puma560/baseline, std::string("puma560"), false);
 
 // The closed form alone (core/src/pieper.h), without the forward-kinematics check of each candidate that
-// SolveAll adds: the difference between the two is what checking every solution costs.
+// SolveAll adds: the difference between the two is what checking every solution costs. This is the baseline build
+// (the AVX2 build's SolvePieper is private to it).
 void BM_PieperClosedFormOnly(benchmark::State& state, const std::string& name) {
   const RobotModel model = ToModifiedDH(name == "general_quartic" ? GeneralArm() : Robot(name));
   const internal::PieperGeometry geometry = internal::MakePieperGeometry(model);
@@ -136,7 +144,7 @@ BENCHMARK_CAPTURE(BM_ForwardKinematicsCheck, kuka_kr15_2, std::string("kuka_kr15
 void BM_LaneCheckOfFourCandidates(benchmark::State& state, const std::string& name) {
   const RobotModel model = ToModifiedDH(Robot(name));
   const Kinematics fk(model);
-  const internal::LaneKinematics lanes(fk.chain(), Vec3<double>(0.0, 0.0, 0.0));
+  const internal::LaneChain lanes = internal::MakeLaneChain(fk.chain(), Vec3<double>(0.0, 0.0, 0.0));
   const Targets targets = MakeTargets(model);
   size_t k = 0;
   internal::LanePose pose;
@@ -148,7 +156,7 @@ void BM_LaneCheckOfFourCandidates(benchmark::State& state, const std::string& na
                              targets.seeds[first + 3][i]);
     }
     k += 4;
-    lanes.Pose(q, &pose);
+    internal::LanePoses(lanes, q, &pose);
     benchmark::DoNotOptimize(pose);
   }
 }

@@ -490,7 +490,7 @@ TEST(InverseKinematics, LaneForwardKinematicsIsTheForwardKinematics) {
     X_6_tool.TranslateLocal(Axis::kX, mdh.flange_a);
     X_6_tool.RotateLocal(Axis::kX, MakeCosSin(mdh.flange_alpha));
     X_6_tool = X_6_tool * FrameOf(mdh.tool);
-    const internal::LaneKinematics lanes(fk.chain(), X_6_tool.p);
+    const internal::LaneChain lanes = internal::MakeLaneChain(fk.chain(), X_6_tool.p);
     double worst = 0.0;
     for (int trial = 0; trial < 500; ++trial) {
       JointVector q[internal::kLanes];
@@ -498,7 +498,7 @@ TEST(InverseKinematics, LaneForwardKinematicsIsTheForwardKinematics) {
       internal::Lanes q_lanes[6];
       for (int i = 0; i < 6; ++i) q_lanes[i] = internal::Lanes(q[0][i], q[1][i], q[2][i], q[3][i]);
       internal::LanePose pose;
-      lanes.Pose(q_lanes, &pose);
+      internal::LanePoses(lanes, q_lanes, &pose);
       for (int lane = 0; lane < internal::kLanes; ++lane) {
         const Frame<double> X_0_tool = X_world_0.Inverse() * fk.Tool(q[lane].data());
         const Mat3<double> R_0_6 = X_0_tool.R * X_6_tool.R.transpose();

@@ -16,6 +16,7 @@
 #include "lanes.h"
 
 namespace rmc::internal {
+inline namespace RMC_SIMD_NAMESPACE {
 
 // atan(tau) for |tau| <= tan(pi/24): tau (1 - z/3 + z^2/5 - ... + z^8/17), z = tau^2, by Estrin's scheme (a short
 // dependency chain instead of Horner's nine steps), with the reciprocals as constants: a division in each term
@@ -82,4 +83,5 @@ inline Lanes FastAtan2(const Lanes& y, const Lanes& x) {
   return ZeroWhere(den == 0.0, angle);  // 0 / 0 gave NaN there
 }
 
+}  // namespace RMC_SIMD_NAMESPACE
 }  // namespace rmc::internal

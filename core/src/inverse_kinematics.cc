@@ -12,8 +12,7 @@
 
 #include <Eigen/LU>
 
-#include "lane_kinematics.h"
-#include "pieper.h"
+#include "ik_candidates.h"
 #include "rmc/core/convention_conversion.h"
 #include "rmc/core/rigid_transform.h"
 
@@ -35,10 +34,24 @@ const char* IkStatusName(IkStatus status) {
   return "unknown";
 }
 
+namespace internal {
+
+JointRange MakeJointRange(const JointLimit& limit, double theta_offset) {
+  JointRange joint;
+  joint.limit = limit;
+  joint.theta_offset = theta_offset;
+  joint.wide = limit.upper - limit.lower > kIkTwoPi;
+  joint.k_lowest = static_cast<int>(std::ceil((limit.lower - kIkPi) / kIkTwoPi));
+  joint.k_highest = static_cast<int>(std::floor((limit.upper + kIkPi) / kIkTwoPi));
+  joint.simple = !joint.wide && limit.lower >= -3.0 * kIkPi && limit.upper <= 3.0 * kIkPi;
+  return joint;
+}
+
+}  // namespace internal
+
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kTwoPi = 2.0 * kPi;
 
 // A candidate whose forward kinematics misses the target by more than this (m or rad) after refinement is not a
 // solution at all (a spurious root, or a pose the real geometry cannot reach): it is dropped, never returned.
@@ -46,10 +59,6 @@ constexpr double kRejectTolerance = 1e-6;
 // |R^T R - I| (largest entry) above this makes a target rotation invalid input. Poses computed in double are
 // orthonormal to ~1e-15; a looser rotation could never be met to the default tolerances anyway.
 constexpr double kOrthonormalityTolerance = 1e-9;
-// Two solutions closer than this in every joint (rad, modulo 2 pi) are one: the wrist's two branches merging at
-// sin(q5) = 0, the elbow's at a double root. Far above what refinement leaves (~1e-14), far below any real
-// separation of branches that the tolerances can tell apart.
-constexpr double kDuplicateTolerance = 1e-9;
 // The idealisation zeroes the wrist offsets a4, a5, d5 and beta1..beta5. It is meant for calibration errors, not
 // for a design offset: beyond these (relative to the arm's size, and in rad) Newton's method from the ideal
 // solutions is no longer sure to land on the branch it started from, so such a robot is refused.
@@ -77,58 +86,10 @@ constexpr double kDampingFloor = 1e-12;
 // solution (a spurious start, or a pose the real geometry cannot reach). Refinement gives up there.
 constexpr double kGiveUpDamping = 1e8;
 
-double WrapAngle(double angle) {
-  // Into (-pi, pi]; an angle already in range comes back unchanged. Within 3 pi of zero (nearly always) one turn
-  // up or down, counted without a branch (random angles would mispredict one); further out whole turns one by one,
-  // and std::remainder for anything many turns out (a seed).
-  if (!(std::abs(angle) < 3.0 * kPi)) {
-    if (std::abs(angle) > 8.0 * kPi) angle = std::remainder(angle, kTwoPi);
-    while (angle > kPi) angle -= kTwoPi;
-    while (angle <= -kPi) angle += kTwoPi;
-    return angle;
-  }
-  const int turns = static_cast<int>(angle > kPi) - static_cast<int>(angle <= -kPi);
-  return angle - kTwoPi * turns;
-}
-
-// WrapAngle of four angles, to the same bits: within 3 pi of zero one turn up or down without a branch, anything
-// further one by one.
-internal::Lanes WrapAngles(const internal::Lanes& angle) {
-  using internal::Select;
-  if (internal::Any((angle >= 3.0 * kPi) | (angle <= -3.0 * kPi))) {
-    return {WrapAngle(angle[0]), WrapAngle(angle[1]), WrapAngle(angle[2]), WrapAngle(angle[3])};
-  }
-  return angle + Select(angle > kPi, -kTwoPi, Select(angle <= -kPi, kTwoPi, 0.0));
-}
-
-// Representative of four angles of a joint of at most one turn whose limits lie within +-3 pi (seed or not, the
-// seed does not matter there): the wrapped angle, or the one a turn up (below the lower limit) or down (above the
-// upper) if that is within; *within is cleared where neither is.
-inline internal::Lanes SimpleRepresentatives(const internal::Lanes& angle, const JointLimit& limit,
-                                             internal::LaneMask* within) {
-  using internal::Select;
-  const internal::Lanes wrapped = WrapAngles(angle);
-  const internal::Lanes shifted =
-      wrapped + Select(wrapped < limit.lower, kTwoPi, Select(wrapped > limit.upper, -kTwoPi, 0.0));
-  const internal::LaneMask inside = (shifted >= limit.lower) & (shifted <= limit.upper);
-  *within = *within & inside;
-  return Select(inside, shifted, wrapped);
-}
-
-// Below this sin(angle) the angle of a rotation is asin's series s + s^3/6 (the next term, 3 s^5/40, is below
-// 1e-20 of s): the check of every solution meets tiny angles, and a library atan2 in each check is measurable.
-constexpr double kSmallAngleSine = 1e-4;
-
-// The angle whose sine and cosine these are (s >= 0).
-double AngleFromSineCosine(double s, double c) {
-  if (s < kSmallAngleSine && c > 0.0) return s + s * s * s / 6.0;
-  return std::atan2(s, c);
-}
-
 // The angle of rotation E, from sin = |vee(E - E^T)| / 2 and cos = (trace E - 1) / 2.
 double RotationAngle(const Mat3<double>& E) {
   const Vec3<double> twice_sin_axis(E(2, 1) - E(1, 2), E(0, 2) - E(2, 0), E(1, 0) - E(0, 1));
-  return AngleFromSineCosine(0.5 * twice_sin_axis.norm(), 0.5 * (E.trace() - 1.0));
+  return internal::AngleFromSineCosine(0.5 * twice_sin_axis.norm(), 0.5 * (E.trace() - 1.0));
 }
 
 // Position error |p_fk - p_target| and the angle of R_fk^T R_target.
@@ -145,27 +106,16 @@ PoseError Compare(const Frame<double>& fk, const Frame<double>& target) {
   return error;
 }
 
-// Compare for the four poses of a lane check, against a target given in the same frame (frame 0').
-void CompareLanes(const internal::LanePose& pose, const Vec3<double>& p_target, const Mat3<double>& R_target,
-                  double position_m[internal::kLanes], double orientation_rad[internal::kLanes]) {
-  using internal::Lanes;
-  const Lanes dx = pose.p[0] - p_target.x(), dy = pose.p[1] - p_target.y(), dz = pose.p[2] - p_target.z();
-  const Lanes distance = internal::Sqrt(dx * dx + dy * dy + dz * dz);
-  // E = R^T R_target, E_ij = (column i of R) . (column j of R_target).
-  auto dot = [&](const Lanes* v, int column) {
-    return v[0] * R_target(0, column) + v[1] * R_target(1, column) + v[2] * R_target(2, column);
-  };
-  const Lanes vee0 = dot(pose.z, 1) - dot(pose.y, 2);
-  const Lanes vee1 = dot(pose.x, 2) - dot(pose.z, 0);
-  const Lanes vee2 = dot(pose.y, 0) - dot(pose.x, 1);
-  const Lanes sine = 0.5 * internal::Sqrt(vee0 * vee0 + vee1 * vee1 + vee2 * vee2);
-  const Lanes cosine = 0.5 * (dot(pose.x, 0) + dot(pose.y, 1) + dot(pose.z, 2) - 1.0);
-  double s[internal::kLanes], c[internal::kLanes];
-  distance.Store(position_m);
-  sine.Store(s);
-  cosine.Store(c);
-  for (int lane = 0; lane < internal::kLanes; ++lane) orientation_rad[lane] = AngleFromSineCosine(s[lane], c[lane]);
+// max |R^T R - I| (largest entry): the six distinct dot products of R's columns, written out (Eigen's product and
+// reduction took a tenth of a whole solve).
+double OrthonormalityError(const Mat3<double>& R) {
+  const Vec3<double> x = R.col(0), y = R.col(1), z = R.col(2);
+  const double diagonal = std::max({std::abs(x.dot(x) - 1.0), std::abs(y.dot(y) - 1.0), std::abs(z.dot(z) - 1.0)});
+  const double off_diagonal = std::max({std::abs(x.dot(y)), std::abs(x.dot(z)), std::abs(y.dot(z))});
+  return std::max(diagonal, off_diagonal);  // R is finite (checked first), so no NaN is lost here
 }
+
+double Determinant(const Mat3<double>& R) { return R.col(0).dot(R.col(1).cross(R.col(2))); }
 
 // Stable sort of at most 8 items in place: std::stable_sort would take a heap buffer for it.
 template <typename T, typename Less>
@@ -230,23 +180,13 @@ struct InverseKinematics::Impl {
   // Forward kinematics of the real geometry in modified DH (the same elementary motions as the model as given,
   // so the same poses to the last bit): the check of every solution, and the joint frames for the refinement.
   Kinematics fk;
-  internal::PieperGeometry pieper;
   Frame<double> X_0_world;  // frame 0' (after base and alpha_0, a_0, beta_0) from the world
   Frame<double> X_tool_6;   // frame 6 from the tool (inverse of the flange pair and the tool transform)
   bool base_is_frame_0 = false;  // X_0_world is exactly the identity (no base transform, alpha_0, a_0, beta_0)
   bool tool_is_frame_6 = false;  // X_tool_6 is exactly the identity
-  // The check of closed-form candidates on an ideal geometry: the same forward kinematics, four at a time.
-  internal::LaneKinematics lane_fk;
-  // For a mirrored wrist solution (pieper.h): the tool point's distance from the wrist centre, and
-  // 2 (|cos(alpha4)| + |cos(alpha5)|), what the mirror identity misses by on alpha4, alpha5 given as +-90 deg.
-  double wrist_to_tool_m = 0.0;
-  double mirror_alpha_error_rad = 0.0;
-  std::array<double, 6> theta_offset{};
-  std::array<JointLimit, 6> limits{};
-  std::array<bool, 6> wide_joint{};  // range above 2 pi: representatives q + 2 k pi differ, compare raw angles
-  std::array<int, 6> k_lowest{}, k_highest{};  // the turns k that can put some angle of (-pi, pi] into the limits
-  // At most one turn and limits within +-3 pi: the representative is the wrapped angle or one a turn up or down.
-  std::array<bool, 6> simple_joint{};
+  // The closed-form stage (ik_candidates.h): what it needs of the robot, and the build for this processor.
+  internal::CandidateSetup setup;
+  decltype(&internal::FindClosedFormCandidatesBaseline) find_candidates = internal::FindClosedFormCandidatesBaseline;
 
   Impl(const RobotModel& robot, const IkOptions& ik_options);
 
@@ -260,16 +200,9 @@ struct InverseKinematics::Impl {
     int arm = 0;      // the closed form's arm solution
     bool refined = false;
   };
-  void CheckWrists(const internal::Lanes q_arm[3], const internal::Lanes q_wrist[2][3], bool mirrored,
-                   const Frame<double>& X_0_tool, const Mat3<double>& R_0_6, double position_m[2][internal::kLanes],
-                   double orientation_rad[2][internal::kLanes]) const;
-  double Representative(int i, double angle, const JointVector* seed, bool* within) const;
-  internal::Lanes Representatives(int i, const internal::Lanes& angle, const JointVector* seed,
-                                  internal::LaneMask* within) const;
+  bool ListCheckedCandidates(const internal::ClosedFormCandidates& found, IkResult* result) const;
   bool ChooseRepresentatives(const JointVector* seed, JointVector* q) const;
   double Distance(const JointVector& q, const JointVector& seed) const;
-  internal::Lanes Distances(const internal::Lanes q_arm[3], const internal::Lanes q_wrist[3],
-                            const JointVector& seed) const;
   bool Converged(const PoseError& error) const {
     return error.position_m <= options.position_tolerance_m && error.orientation_rad <= options.orientation_tolerance_rad;
   }
@@ -304,14 +237,7 @@ InverseKinematics::Impl::Impl(const RobotModel& robot, const IkOptions& ik_optio
   Require(options.max_nearest_solutions >= 1, "max_nearest_solutions must be at least 1");
 
   const RobotModel mdh = ModifiedDH(robot);
-  for (int i = 0; i < 6; ++i) {
-    theta_offset[i] = mdh.links[i].theta_offset;
-    limits[i] = robot.joint_limits[i];
-    wide_joint[i] = limits[i].upper - limits[i].lower > kTwoPi;
-    k_lowest[i] = static_cast<int>(std::ceil((limits[i].lower - kPi) / kTwoPi));
-    k_highest[i] = static_cast<int>(std::floor((limits[i].upper + kPi) / kTwoPi));
-    simple_joint[i] = !wide_joint[i] && limits[i].lower >= -3.0 * kPi && limits[i].upper <= 3.0 * kPi;
-  }
+  for (int i = 0; i < 6; ++i) setup.joints[i] = internal::MakeJointRange(robot.joint_limits[i], mdh.links[i].theta_offset);
 
   // The ideal geometry: a spherical wrist (a4 = a5 = d5 = 0, beta3 = beta4 = beta5 = 0) and no beta in the arm
   // (beta1 = beta2 = 0, which Craig's position equations assume). Everything else is kept.
@@ -353,7 +279,7 @@ InverseKinematics::Impl::Impl(const RobotModel& robot, const IkOptions& ik_optio
     elbow.alpha = std::cos(elbow.alpha) > 0.0 ? 0.0 : kPi;
     ideal = false;
   }
-  pieper = internal::MakePieperGeometry(ideal_model);
+  setup.pieper = internal::MakePieperGeometry(ideal_model);
 
   // X_world_tool = X_world_0' * X_0'_6 * Tx(a6) Rx(alpha6) * X_flange_tool.
   Frame<double> X_world_0 = FrameOf(mdh.base);
@@ -369,141 +295,61 @@ InverseKinematics::Impl::Impl(const RobotModel& robot, const IkOptions& ik_optio
   auto is_identity = [](const Frame<double>& X) { return X.R == Mat3<double>::Identity() && X.p == Vec3<double>::Zero(); };
   base_is_frame_0 = is_identity(X_0_world);
   tool_is_frame_6 = is_identity(X_tool_6);
-  lane_fk = internal::LaneKinematics(fk.chain(), X_6_tool.p);
-  wrist_to_tool_m = (X_6_tool.p + Vec3<double>(0.0, 0.0, mdh.links[5].d)).norm();
-  mirror_alpha_error_rad = 2.0 * (std::abs(std::cos(mdh.links[4].alpha)) + std::abs(std::cos(mdh.links[5].alpha)));
+  setup.chain = internal::MakeLaneChain(fk.chain(), X_6_tool.p);
+  setup.check = ideal;
+  setup.near_miss = ideal ? 0.0 : kNearMissAngle;
+  setup.wrist_singularity_threshold = options.wrist_singularity_threshold;
+  setup.position_tolerance_m = options.position_tolerance_m;
+  setup.orientation_tolerance_rad = options.orientation_tolerance_rad;
+  setup.wrist_to_tool_m = (X_6_tool.p + Vec3<double>(0.0, 0.0, mdh.links[5].d)).norm();
+  setup.mirror_alpha_error_rad =
+      2.0 * (std::abs(std::cos(mdh.links[4].alpha)) + std::abs(std::cos(mdh.links[5].alpha)));
+#if defined(RMC_HAVE_AVX2_BUILD)
+  // The AVX2 build of the closed-form stage gives the same results to the last bit (lanes.h), in about two thirds
+  // of the time (docs/performance.md).
+  if (options.use_avx2 && __builtin_cpu_supports("avx2")) find_candidates = internal::FindClosedFormCandidatesAvx2;
+#endif
 }
 
-// The errors of the closed form's candidates, (lane, wrist) as in PieperArms, by forward kinematics of their joint
-// angles as they will be returned (after Representatives), four at a time. The second wrist of a mirrored arm
-// (pieper.h) is not evaluated again: its rotation is the first's exactly, up to the rounding of its three wrist
-// angles (the added pi, the turns of Representatives, the theta offset: each within 4 ulp of the angles' size)
-// and the alpha4, alpha5 that are +-90 deg only to rounding. Its errors are the first's plus that bound; the tool
-// point moves by at most the bound times its distance from the wrist centre, which both share.
-void InverseKinematics::Impl::CheckWrists(const internal::Lanes q_arm[3], const internal::Lanes q_wrist[2][3],
-                                          bool mirrored, const Frame<double>& X_0_tool, const Mat3<double>& R_0_6,
-                                          double position_m[2][internal::kLanes],
-                                          double orientation_rad[2][internal::kLanes]) const {
-  using internal::Lanes;
-  for (int w = 0; w < 2; ++w) {
-    if (w == 1 && mirrored) break;
-    const Lanes q[6] = {q_arm[0], q_arm[1], q_arm[2], q_wrist[w][0], q_wrist[w][1], q_wrist[w][2]};
-    internal::LanePose pose;
-    lane_fk.Pose(q, &pose);
-    CompareLanes(pose, X_0_tool.p, R_0_6, position_m[w], orientation_rad[w]);
+// The usual SolveAll on an ideal geometry: every candidate met the tolerances in its check and no two arm solutions
+// coincide, so nothing is refined, sorted or compared one by one, and the candidates are the answer as they are
+// (what the general path of Solve gives for them, in the same order). Returns false, leaving *result alone, where
+// that does not hold.
+bool InverseKinematics::Impl::ListCheckedCandidates(const internal::ClosedFormCandidates& found,
+                                                    IkResult* result) const {
+  // (The second wrist solution of an arm whose two wrists coincide is the first: the general path drops it.)
+  if (!found.all_converged || found.any_arms_coincide || found.any_wrists_coincide) return false;
+  bool any_within = false;
+  for (int k = 0; k < found.count; ++k) any_within = any_within || found.solutions[k].within_limits;
+  result->solutions.assign(found.solutions.begin(), found.solutions.begin() + found.count);
+  if (any_within) {
+    result->status = IkStatus::kOk;
+    result->message = std::string("ok");  // moved in: assigning the literal took a library call
+  } else {
+    result->status = IkStatus::kNoSolutionWithinLimits;
+    result->message = std::to_string(found.count) + " solutions, none within the joint limits";
   }
-  if (!mirrored) return;
-  constexpr double kUlp = std::numeric_limits<double>::epsilon();
-  Lanes bound(mirror_alpha_error_rad);
-  for (int i = 0; i < 3; ++i) {
-    bound = bound + 4.0 * kUlp * (internal::Abs(q_wrist[1][i]) + (std::abs(theta_offset[3 + i]) + kTwoPi));
-  }
-  double b[internal::kLanes];
-  bound.Store(b);
-  for (int lane = 0; lane < internal::kLanes; ++lane) {
-    position_m[1][lane] = position_m[0][lane] + wrist_to_tool_m * b[lane];
-    orientation_rad[1][lane] = orientation_rad[0][lane] + b[lane];
-  }
-}
-
-// Wraps an angle of joint i into (-pi, pi], then moves it by whole turns into the limits where it is outside: to
-// the representative nearest the seed (which matters for joints whose range exceeds 2 pi), or without a seed the
-// one nearest zero. *within says whether it is within the limits.
-double InverseKinematics::Impl::Representative(int i, double angle, const JointVector* seed, bool* within) const {
-  const double wrapped = WrapAngle(angle);
-  const JointLimit& limit = limits[i];
-  // First choice: the representative nearest the seed for a joint of more than a turn, otherwise the wrapped
-  // angle (a joint of at most one turn has no other representative within its limits). Rounded by hand:
-  // std::round is a library call here.
-  double preferred = wrapped;
-  if (seed != nullptr && wide_joint[i]) {
-    const double turns = std::clamp(((*seed)[i] - wrapped) * (1.0 / kTwoPi), k_lowest[i] - 1.0, k_highest[i] + 1.0);
-    preferred += kTwoPi * static_cast<int>(turns + (turns >= 0.0 ? 0.5 : -0.5));
-  }
-  *within = true;
-  if (limit.lower <= preferred && preferred <= limit.upper) return preferred;
-  // The turns k that put wrapped + 2 k pi within the limits: k_min .. k_max, found from the few that can.
-  int k_min = k_lowest[i];
-  while (k_min <= k_highest[i] && wrapped + kTwoPi * k_min < limit.lower) ++k_min;
-  int k_max = k_highest[i];
-  while (k_max >= k_min && wrapped + kTwoPi * k_max > limit.upper) --k_max;
-  if (k_min > k_max) {  // no representative within the limits
-    *within = false;
-    return wrapped;
-  }
-  // The one nearest the seed (|wrapped + 2 k pi - seed| is convex in k, so clamping its unconstrained optimum
-  // is right), or without a seed the one nearest zero.
-  double turns = 0.0;
-  if (seed != nullptr) turns = std::clamp(((*seed)[i] - wrapped) * (1.0 / kTwoPi), k_min - 1.0, k_max + 1.0);
-  const int nearest = static_cast<int>(turns + (turns >= 0.0 ? 0.5 : -0.5));
-  return wrapped + kTwoPi * std::clamp(nearest, k_min, k_max);
+  return true;
 }
 
 bool InverseKinematics::Impl::ChooseRepresentatives(const JointVector* seed, JointVector* q) const {
   bool all_within = true;
   for (int i = 0; i < 6; ++i) {
     bool within = true;
-    (*q)[i] = Representative(i, (*q)[i], seed, &within);
+    (*q)[i] = internal::Representative(setup.joints[i], (*q)[i], seed != nullptr ? &(*seed)[i] : nullptr, &within);
     all_within = all_within && within;
   }
   return all_within;
-}
-
-// The same for four candidates at once, with the same results: a joint of more than a turn with a seed takes the
-// turn nearest the seed, or one back where that is past a limit, without a branch; what is still outside goes
-// through Representative one by one. (The commonest case, Representative of a simple joint, is SimpleRepresentatives
-// below, which can be inlined.)
-internal::Lanes InverseKinematics::Impl::Representatives(int i, const internal::Lanes& angle, const JointVector* seed,
-                                                         internal::LaneMask* within) const {
-  using internal::Lanes;
-  using internal::LaneMask;
-  using internal::Select;
-  const JointLimit& limit = limits[i];
-  const Lanes wrapped = WrapAngles(angle);
-  if (seed == nullptr || !wide_joint[i]) {
-    if (!internal::Any((wrapped < limit.lower) | (wrapped > limit.upper))) return wrapped;
-  } else {
-    // A joint of more than a turn, with a seed: the representative nearest the seed, as Representative rounds it.
-    Lanes turns = (Lanes((*seed)[i]) - wrapped) * (1.0 / kTwoPi);
-    turns = internal::Min(internal::Max(turns, k_lowest[i] - 1.0), Lanes(k_highest[i] + 1.0));
-    double t[internal::kLanes];
-    (turns + Select(turns >= 0.0, 0.5, -0.5)).Store(t);
-    Lanes k(static_cast<int>(t[0]), static_cast<int>(t[1]), static_cast<int>(t[2]), static_cast<int>(t[3]));
-    const Lanes preferred = wrapped + kTwoPi * k;
-    // Past a limit, the nearest turn within (its distance from the seed is convex in k) is one back: the range
-    // exceeds a turn, so that one is past the other limit only if the first was more than a turn out.
-    k = k + Select(preferred > limit.upper, -1.0, Select(preferred < limit.lower, 1.0, 0.0));
-    const Lanes chosen = wrapped + kTwoPi * k;
-    if (!internal::Any((chosen < limit.lower) | (chosen > limit.upper))) return chosen;
-  }
-  double out[internal::kLanes];
-  for (int lane = 0; lane < internal::kLanes; ++lane) {
-    bool lane_within = true;
-    out[lane] = Representative(i, wrapped[lane], seed, &lane_within);
-    if (!lane_within) within->Clear(lane);
-  }
-  return Lanes(out[0], out[1], out[2], out[3]);
 }
 
 double InverseKinematics::Impl::Distance(const JointVector& q, const JointVector& seed) const {
   double sum = 0.0;
   for (int i = 0; i < 6; ++i) {
     // A joint that can turn more than once around has to travel the raw difference; others compare modulo 2 pi.
-    const double d = wide_joint[i] ? q[i] - seed[i] : WrapAngle(q[i] - seed[i]);
+    const double d = setup.joints[i].wide ? q[i] - seed[i] : internal::WrapAngle(q[i] - seed[i]);
     sum += d * d;
   }
   return std::sqrt(sum);
-}
-
-internal::Lanes InverseKinematics::Impl::Distances(const internal::Lanes q_arm[3], const internal::Lanes q_wrist[3],
-                                                   const JointVector& seed) const {
-  internal::Lanes sum(0.0);
-  for (int i = 0; i < 6; ++i) {
-    const internal::Lanes difference = (i < 3 ? q_arm[i] : q_wrist[i - 3]) - seed[i];
-    const internal::Lanes d = wide_joint[i] ? difference : WrapAngles(difference);
-    sum = sum + d * d;
-  }
-  return internal::Sqrt(sum);
 }
 
 // Newton's method with Levenberg-Marquardt damping on the 6-D pose error e = [p_target - p; w], w the small
@@ -528,7 +374,7 @@ PoseError InverseKinematics::Impl::Refine(const Frame<double>& target, JointVect
     const Mat3<double> E = target.R * out->X.R.transpose();
     out->e.tail<3>() = 0.5 * Vec3<double>(E(2, 1) - E(1, 2), E(0, 2) - E(2, 0), E(1, 0) - E(0, 1));
     out->cost = out->e.squaredNorm();
-    out->error = {out->e.head<3>().norm(), AngleFromSineCosine(out->e.tail<3>().norm(), 0.5 * (E.trace() - 1.0))};
+    out->error = {out->e.head<3>().norm(), internal::AngleFromSineCosine(out->e.tail<3>().norm(), 0.5 * (E.trace() - 1.0))};
   };
   // Two evaluations, current and trial, swapped by pointer when a step is taken (each holds seven frames).
   Evaluation evaluations[2];
@@ -588,9 +434,8 @@ IkResult InverseKinematics::Impl::Solve(const Frame<double>& X_world_tool, const
     result.message = "target pose has a non-finite value";
     return result;
   }
-  const double orthonormality =
-      (X_world_tool.R.transpose() * X_world_tool.R - Mat3<double>::Identity()).cwiseAbs().maxCoeff();
-  if (!(orthonormality <= kOrthonormalityTolerance) || X_world_tool.R.determinant() < 0.0) {
+  const double orthonormality = OrthonormalityError(X_world_tool.R);
+  if (!(orthonormality <= kOrthonormalityTolerance) || Determinant(X_world_tool.R) < 0.0) {
     result.message = Describe("target rotation is not a proper orthonormal matrix: |R^T R - I| max", orthonormality);
     return result;
   }
@@ -603,60 +448,33 @@ IkResult InverseKinematics::Impl::Solve(const Frame<double>& X_world_tool, const
     }
   }
 
-  // Frame 6 in frame 0', and the values for the angles that a singular pose leaves free (the seed's, or q = 0).
-  const Frame<double> X_0_tool = base_is_frame_0 ? X_world_tool : X_0_world * X_world_tool;
-  const Frame<double> X_06 = tool_is_frame_6 ? X_0_tool : X_0_tool * X_tool_6;
-  std::array<double, 6> free_theta = theta_offset;
-  if (seed != nullptr) {
-    for (int i = 0; i < 6; ++i) free_theta[i] += (*seed)[i];
-  }
-  internal::PieperArms arms;
-  internal::SolvePieper(pieper, X_06, free_theta, options.wrist_singularity_threshold, ideal ? 0.0 : kNearMissAngle,
-                        &arms);
-  if (arms.outcome != internal::PieperOutcome::kSolved) {
+  // Frame 6 and the tool in frame 0', then the closed form's candidates.
+  // (References where a transform is the identity: copying a frame costs more than the rest of these lines.)
+  Frame<double> X_0_tool_storage, X_06_storage;
+  if (!base_is_frame_0) X_0_tool_storage = X_0_world * X_world_tool;
+  const Frame<double>& X_0_tool = base_is_frame_0 ? X_world_tool : X_0_tool_storage;
+  if (!tool_is_frame_6) X_06_storage = X_0_tool * X_tool_6;
+  const Frame<double>& X_06 = tool_is_frame_6 ? X_0_tool : X_06_storage;
+  internal::ClosedFormCandidates found;
+  find_candidates(setup, X_06, X_0_tool.p, seed, &found);
+  if (found.outcome != internal::PieperOutcome::kSolved) {
     result.status = IkStatus::kUnreachable;
-    result.message = arms.outcome == internal::PieperOutcome::kOrientationOutOfReach
+    result.message = found.outcome == internal::PieperOutcome::kOrientationOutOfReach
                          ? "no real solution: the wrist centre is reachable but the orientation is not"
                          : "no real solution: the wrist centre is out of reach";
     return result;
   }
+  if (seed == nullptr && ListCheckedCandidates(found, &result)) return result;
 
-  // The candidates as joint angles in the representation returned, lane by lane (an arm and its two wrists), with
-  // their distances from the seed and, on an ideal geometry, their errors.
-  using internal::Lanes;
-  Lanes q_arm[3], q_wrist[2][3];
-  internal::LaneMask within_arm = internal::FirstLanes(internal::kLanes);
-  auto representatives = [&](int i, const Lanes& theta, internal::LaneMask* within_limits) {
-    return simple_joint[i] ? SimpleRepresentatives(theta - theta_offset[i], limits[i], within_limits)
-                           : Representatives(i, theta - theta_offset[i], seed, within_limits);
-  };
-  for (int i = 0; i < 3; ++i) q_arm[i] = representatives(i, arms.theta[i], &within_arm);
-  internal::LaneMask within[2] = {within_arm, within_arm};
-  for (int w = 0; w < 2; ++w) {
-    for (int i = 3; i < 6; ++i) q_wrist[w][i - 3] = representatives(i, arms.wrist_theta[w][i - 3], &within[w]);
-  }
-  double q_out[6][2][internal::kLanes];
-  double distance[2][internal::kLanes] = {};
-  double check_position[2][internal::kLanes] = {};
-  double check_orientation[2][internal::kLanes] = {};
-  for (int w = 0; w < 2; ++w) {
-    for (int i = 0; i < 6; ++i) (i < 3 ? q_arm[i] : q_wrist[w][i - 3]).Store(q_out[i][w]);
-    if (seed != nullptr) Distances(q_arm, q_wrist[w], *seed).Store(distance[w]);
-  }
-  if (ideal) CheckWrists(q_arm, q_wrist, arms.mirrored, X_0_tool, X_06.R, check_position, check_orientation);
   std::array<Candidate, internal::kMaxPieperCandidates> candidates;
-  int count = 0;
-  for (int lane = 0; lane < internal::kLanes; ++lane) {
-    if (!arms.wrist[lane]) continue;
-    for (int w = 0; w < (arms.singular[lane] ? 1 : 2); ++w) {
-      Candidate& candidate = candidates[count++];
-      for (int i = 0; i < 6; ++i) candidate.solution.q[i] = q_out[i][w][lane];
-      candidate.solution.within_limits = within[w][lane];
-      candidate.solution.wrist_singular = arms.singular[lane];
-      candidate.distance = distance[w][lane];
-      candidate.check = {check_position[w][lane], check_orientation[w][lane]};
-      candidate.arm = lane;
-    }
+  const int count = found.count;
+  for (int k = 0; k < count; ++k) {
+    Candidate& candidate = candidates[k];
+    candidate.solution = found.solutions[k];
+    candidate.solution.converged = false;
+    candidate.distance = found.distance[k];
+    candidate.check = {found.solutions[k].position_error_m, found.solutions[k].orientation_error_rad};
+    candidate.arm = found.arm[k];
   }
   auto nearer = [](const Candidate& a, const Candidate& b) {
     if (a.solution.within_limits != b.solution.within_limits) return a.solution.within_limits;
@@ -668,35 +486,14 @@ IkResult InverseKinematics::Impl::Solve(const Frame<double>& X_world_tool, const
     InsertionSort(order.data(), count, [&](int a, int b) { return nearer(candidates[a], candidates[b]); });
   }
 
-  // Two closed-form candidates are the same configuration only where two arm solutions coincide (a double root
-  // of the elbow, the shoulder's circle just touched) or where the two wrists of one arm do (only within the
-  // singularity threshold). Both are found on the lanes; candidates of coinciding arms, and every candidate that
-  // refinement moved, are then compared one by one.
-  auto same = [](const Lanes& a, const Lanes& b) { return internal::Abs(WrapAngles(a - b)) < kDuplicateTolerance; };
-  const internal::LaneMask wrists_coincide =
-      same(q_wrist[0][0], q_wrist[1][0]) & same(q_wrist[0][1], q_wrist[1][1]) & same(q_wrist[0][2], q_wrist[1][2]);
-  // Arm k against arm k + 1 and k + 2 (mod 4), both holding candidates.
-  internal::LaneMask next_coincides = arms.wrist & internal::RotateLanesBy1(arms.wrist);
-  internal::LaneMask across_coincides = arms.wrist & internal::RotateLanesBy2(arms.wrist);
-  for (int i = 0; i < 3; ++i) {
-    next_coincides = next_coincides & same(q_arm[i], internal::RotateLanesBy1(q_arm[i]));
-    across_coincides = across_coincides & same(q_arm[i], internal::RotateLanesBy2(q_arm[i]));
-  }
-  bool arms_coincide[internal::kLanes][internal::kLanes] = {};
-  bool arm_has_twin[internal::kLanes] = {};
-  if (internal::Any(next_coincides | across_coincides)) {
-    for (int a = 0; a < internal::kLanes; ++a) {
-      const int next = (a + 1) % internal::kLanes, across = (a + 2) % internal::kLanes;
-      arms_coincide[a][next] = arms_coincide[next][a] = arms_coincide[a][next] || next_coincides[a];
-      arms_coincide[a][across] = arms_coincide[across][a] = arms_coincide[a][across] || across_coincides[a];
-    }
-    for (int a = 0; a < internal::kLanes; ++a) {
-      for (int b = 0; b < internal::kLanes; ++b) arm_has_twin[a] = arm_has_twin[a] || arms_coincide[a][b];
-    }
-  }
+  // Candidates of coinciding arms (found on the lanes), and every candidate that refinement moved, are compared
+  // one by one.
+  const auto& arms_coincide = found.arms_coincide;
+  const auto& arm_has_twin = found.arm_has_twin;
+  const auto& wrists_coincide = found.wrists_coincide;
   auto same_joints = [](const JointVector& a, const JointVector& b, int from, int to) {
     int i = from;
-    while (i < to && std::abs(WrapAngle(a[i] - b[i])) < kDuplicateTolerance) ++i;
+    while (i < to && std::abs(internal::WrapAngle(a[i] - b[i])) < internal::kDuplicateTolerance) ++i;
     return i == to;
   };
   std::array<int, internal::kMaxPieperCandidates> kept;  // indices into candidates
@@ -750,7 +547,7 @@ IkResult InverseKinematics::Impl::Solve(const Frame<double>& X_world_tool, const
       solution.within_limits = ChooseRepresentatives(seed, &solution.q);
       if (solution.q != refined) error = Compare(fk.Tool(solution.q.data()), X_world_tool);
       if (is_duplicate(candidate)) continue;
-      const double sin_q5 = std::sin(solution.q[4] + theta_offset[4]);
+      const double sin_q5 = std::sin(solution.q[4] + setup.joints[4].theta_offset);
       solution.wrist_singular = solution.wrist_singular || std::abs(sin_q5) < options.wrist_singularity_threshold;
       if (seed != nullptr) candidate.distance = Distance(solution.q, *seed);
     }

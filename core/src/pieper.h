@@ -1,13 +1,16 @@
 // Pieper's closed-form inverse kinematics (Pieper 1968; Craig, "Introduction to Robotics", section 4.7) for a 6R
 // arm in modified DH whose last three axes intersect: the wrist centre depends on theta1..theta3 only, so those
 // come from its position (the elbow angle from one polynomial equation), and theta4..theta6 from the orientation
-// that is left. Private to rmc_core: inverse_kinematics.cc idealises the robot, calls this, and checks every
-// candidate by forward kinematics.
+// that is left. Private to rmc_core: inverse_kinematics.cc idealises the robot, ik_candidates.cc calls this and
+// checks every candidate by forward kinematics.
 //
 // The up to four arm solutions (elbow roots times shoulder branches) go through the same arithmetic side by side
 // in SIMD lanes (lanes.h); every angle comes from one atan2 of the lanes at the end.
 //
 // Angles here are Craig's theta_i' = q_i + theta_offset_i, in radians, each in (-pi, pi].
+//
+// The geometry (plain values) is prepared once (pieper_geometry.cc); the solution, which works in lanes, is compiled
+// once per SIMD target (simd_target.h), hence its inline namespace.
 #pragma once
 
 #include <array>
@@ -15,6 +18,7 @@
 #include "lanes.h"
 #include "rmc/core/frame.h"
 #include "rmc/core/robot_model.h"
+#include "simd_target.h"
 
 namespace rmc::internal {
 
@@ -68,6 +72,8 @@ enum class PieperOutcome {
 
 inline constexpr int kMaxPieperCandidates = 8;
 
+inline namespace RMC_SIMD_NAMESPACE {
+
 // The candidates, lane by lane: lane k holds one arm solution (theta1..3) and its two wrist solutions (theta4..6),
 // candidates (k, 0) and (k, 1). Angles are theta_i' in (-pi, pi] except the free values of a singular pose; lanes
 // without a candidate hold angles of 0.
@@ -95,4 +101,5 @@ struct PieperArms {
 void SolvePieper(const PieperGeometry& geometry, const Frame<double>& X_06, const std::array<double, 6>& free_theta,
                  double wrist_singularity_threshold, double near_miss, PieperArms* solutions);
 
+}  // namespace RMC_SIMD_NAMESPACE
 }  // namespace rmc::internal

@@ -68,6 +68,10 @@ struct IkOptions {
   // geometry that needs refinement, refined) nearest first until this many are found within limits, so 1 is the
   // fast choice when only the nearest solution is wanted.
   int max_nearest_solutions = kMaxIkSolutions;
+  // The closed-form stage runs in a build for AVX2 where the processor has it, and in the baseline x86-64 build
+  // otherwise; both give the same results to the last bit (docs/kinematics-ik.md). false keeps the baseline build
+  // everywhere, for comparisons.
+  bool use_avx2 = true;
 };
 
 class InverseKinematics {

@@ -1,0 +1,42 @@
+# Checks that the objects of a second SIMD build (core/CMakeLists.txt) define no symbol the linker could take in
+# place of the baseline build's: every global or weak symbol they define must be in their own inline namespace
+# (rmc::internal::NAMESPACE::), or be their entry point, or be the C++ runtime's personality reference. A weak
+# definition of, say, an Eigen or std:: template compiled with AVX2 would otherwise be free to replace the baseline
+# one everywhere in the program, and a processor without AVX2 would stop on an illegal instruction there.
+#   cmake -DNM=nm -DOBJECTS="a.o;b.o" -DNAMESPACE=avx2 -DENTRY_SUFFIX=Avx2 -P check_simd_symbols.cmake
+foreach(variable NM OBJECTS NAMESPACE ENTRY_SUFFIX)
+  if(NOT DEFINED ${variable})
+    message(FATAL_ERROR "check_simd_symbols: ${variable} is not set")
+  endif()
+endforeach()
+set(problems "")
+set(entries 0)
+foreach(object IN LISTS OBJECTS)
+  execute_process(COMMAND ${NM} -C --defined-only ${object} OUTPUT_VARIABLE listing RESULT_VARIABLE status)
+  if(NOT status EQUAL 0)
+    message(FATAL_ERROR "check_simd_symbols: ${NM} failed on ${object}")
+  endif()
+  string(REPLACE "\n" ";" lines "${listing}")
+  foreach(line IN LISTS lines)
+    # "address TYPE name"; lower-case types are local to the object and harmless.
+    if(NOT line MATCHES "^[0-9a-fA-F]* ([A-Zuvw]) (.*)$")
+      continue()
+    endif()
+    set(name "${CMAKE_MATCH_2}")
+    if(name MATCHES "^rmc::internal::${NAMESPACE}::" OR name STREQUAL "DW.ref.__gxx_personality_v0")
+      continue()
+    endif()
+    if(name MATCHES "^rmc::internal::[A-Za-z]+${ENTRY_SUFFIX}\\(")
+      math(EXPR entries "${entries} + 1")
+      continue()
+    endif()
+    string(APPEND problems "\n  ${object}: ${line}")
+  endforeach()
+endforeach()
+if(NOT problems STREQUAL "")
+  message(FATAL_ERROR "check_simd_symbols: symbols outside rmc::internal::${NAMESPACE}::${problems}")
+endif()
+if(entries EQUAL 0)
+  message(FATAL_ERROR "check_simd_symbols: no entry point ending in ${ENTRY_SUFFIX} found")
+endif()
+message(STATUS "check_simd_symbols: ${entries} entry point(s), nothing else outside rmc::internal::${NAMESPACE}::")
