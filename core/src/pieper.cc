@@ -158,22 +158,28 @@ bool FindArmStarts(const PieperGeometry& g, const WristCentre& w, double near_mi
         const double g1_squared = rho_squared - g2 * g2;
         if (g1_squared < -circle_slack * (rho_squared + g2 * g2)) return false;
         const double h2 = w.Zh.C / sa1;
-        double h1[kLanes] = {0.0, 0.0, 0.0, 0.0};
-        for (double sign : {1.0, -1.0}) {
-          const double branch_h1 = sign * std::sqrt(std::abs(g1_squared)) - g.a1;
-          const Harmonic1 F{g.f_squared.C - g.f3.C * g.f3.C - branch_h1 * branch_h1 - h2 * h2, g.f_squared.A,
-                            g.f_squared.B};
-          CosSin<double> roots[2];
-          const int n = HarmonicRoots(F, elbow_slack, roots);
-          for (int k = 0; k < n; ++k, ++count) {
-            c3[count] = roots[k].c;
-            s3[count] = roots[k].s;
-            h1[count] = branch_h1;
-          }
+        // Each branch gives both its roots or none: lanes (first branch with roots) 0, 1 and (the other) 2, 3, or
+        // the lanes 2, 3 empty (cos 1, sin 0, h1 0) when only one branch has roots.
+        CosSin<double> roots[2][2];
+        double branch_h1[2];
+        int roots_of[2];
+        for (int branch = 0; branch < 2; ++branch) {
+          branch_h1[branch] = (branch == 0 ? 1.0 : -1.0) * std::sqrt(std::abs(g1_squared)) - g.a1;
+          const Harmonic1 F{g.f_squared.C - g.f3.C * g.f3.C - branch_h1[branch] * branch_h1[branch] - h2 * h2,
+                            g.f_squared.A, g.f_squared.B};
+          roots_of[branch] = HarmonicRoots(F, elbow_slack, roots[branch]);
         }
-        out->c3 = Lanes(c3[0], c3[1], c3[2], c3[3]);
-        out->s3 = Lanes(s3[0], s3[1], s3[2], s3[3]);
-        out->h1 = Lanes(h1[0], h1[1], h1[2], h1[3]);
+        count = roots_of[0] + roots_of[1];
+        if (count == 0) return false;
+        const int first = roots_of[0] > 0 ? 0 : 1;
+        const bool both = count == 4;
+        const CosSin<double> empty{1.0, 0.0};
+        const CosSin<double>& third = both ? roots[1][0] : empty;
+        const CosSin<double>& fourth = both ? roots[1][1] : empty;
+        const double other_h1 = both ? branch_h1[1] : 0.0;
+        out->c3 = Lanes(roots[first][0].c, roots[first][1].c, third.c, fourth.c);
+        out->s3 = Lanes(roots[first][0].s, roots[first][1].s, third.s, fourth.s);
+        out->h1 = Lanes(branch_h1[first], branch_h1[first], other_h1, other_h1);
         out->h2 = Lanes(h2);
         out->valid = FirstLanes(count);
         return count > 0;
@@ -200,15 +206,11 @@ bool FindArmStarts(const PieperGeometry& g, const WristCentre& w, double near_mi
       // and the circle h1^2 + h2^2 = f1^2 + f2^2 the other with either sign. Lanes: (root 0, +), (root 0, -), ...
       const bool distance = g.elbow == ElbowEquation::kDistance;
       CosSin<double> roots[2];
-      const int n = HarmonicRoots(distance ? w.Rh : w.Zh, elbow_slack, roots);
-      for (int k = 0; k < n; ++k) {
-        c3[2 * k] = c3[2 * k + 1] = roots[k].c;
-        s3[2 * k] = s3[2 * k + 1] = roots[k].s;
-      }
-      count = 2 * n;
-      if (count == 0) return false;
-      out->c3 = Lanes(c3[0], c3[1], c3[2], c3[3]);
-      out->s3 = Lanes(s3[0], s3[1], s3[2], s3[3]);
+      // HarmonicRoots gives both roots or none.
+      if (HarmonicRoots(distance ? w.Rh : w.Zh, elbow_slack, roots) == 0) return false;
+      count = 4;
+      out->c3 = Lanes(roots[0].c, roots[0].c, roots[1].c, roots[1].c);
+      out->s3 = Lanes(roots[0].s, roots[0].s, roots[1].s, roots[1].s);
       const Lanes f1 = Evaluate(g.f1, out->c3, out->s3);
       const Lanes f2 = Evaluate(g.f2, out->c3, out->s3);
       const Lanes f12_squared = f1 * f1 + f2 * f2;
