@@ -19,6 +19,8 @@ struct JointRange {
   int k_lowest = 0, k_highest = 0;  // the turns k that can put some angle of (-pi, pi] into the limits
   // At most one turn and limits within +-3 pi: the representative is the wrapped angle or one a turn up or down.
   bool simple = false;
+  // The limits hold all of [-pi, pi]: every wrapped angle is within them.
+  bool covers_a_turn = false;
 };
 
 JointRange MakeJointRange(const JointLimit& limit, double theta_offset);

@@ -150,6 +150,8 @@ void FindCandidates(const CandidateSetup& setup, const Frame<double>& X_06, cons
   auto representatives = [&](int i, const Lanes& theta, LaneMask* within_limits) {
     const JointRange& joint = setup.joints[i];
     const Lanes angle = theta - joint.theta_offset;
+    // Limits that hold a whole turn keep the wrapped angle, unless a seed picks another turn of a wide joint.
+    if (joint.covers_a_turn && (seed == nullptr || !joint.wide)) return WrapAngles(angle);
     if (joint.simple) return SimpleRepresentatives(angle, joint.limit, within_limits);
     return Representatives(joint, angle, seed != nullptr ? &(*seed)[i] : nullptr, within_limits);
   };

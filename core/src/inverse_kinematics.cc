@@ -44,6 +44,7 @@ JointRange MakeJointRange(const JointLimit& limit, double theta_offset) {
   joint.k_lowest = static_cast<int>(std::ceil((limit.lower - kIkPi) / kIkTwoPi));
   joint.k_highest = static_cast<int>(std::floor((limit.upper + kIkPi) / kIkTwoPi));
   joint.simple = !joint.wide && limit.lower >= -3.0 * kIkPi && limit.upper <= 3.0 * kIkPi;
+  joint.covers_a_turn = limit.lower <= -kIkPi && limit.upper >= kIkPi;
   return joint;
 }
 
