@@ -42,18 +42,9 @@ Problem MakeProblem(const std::string& name, bool check) {
   X_6_tool.TranslateLocal(Axis::kX, mdh.flange_a);
   X_6_tool.RotateLocal(Axis::kX, MakeCosSin(mdh.flange_alpha));
   problem.X_tool_6 = X_6_tool.Inverse();
-  internal::CandidateSetup& setup = problem.setup;
-  setup.pieper = internal::MakePieperGeometry(mdh);
-  setup.chain = internal::MakeLaneChain(problem.fk.chain(), X_6_tool.p);
-  for (int i = 0; i < 6; ++i) setup.joints[i] = internal::MakeJointRange(model.joint_limits[i], mdh.links[i].theta_offset);
-  setup.check = check;
-  setup.near_miss = check ? 0.0 : 0.2;  // without the check: the near misses a real geometry's solve keeps
-  setup.wrist_singularity_threshold = 1e-9;
-  setup.position_tolerance_m = 1e-12;
-  setup.orientation_tolerance_rad = 1e-12;
-  setup.wrist_to_tool_m = (X_6_tool.p + Vec3<double>(0.0, 0.0, mdh.links[5].d)).norm();
-  setup.mirror_alpha_error_rad =
-      2.0 * (std::abs(std::cos(mdh.links[4].alpha)) + std::abs(std::cos(mdh.links[5].alpha)));
+  // Without the check: the near misses that a real geometry's solve keeps.
+  problem.setup = internal::MakeCandidateSetup(model, mdh, mdh, problem.fk.chain(), X_6_tool.p, check,
+                                               check ? 0.0 : 0.2, 1e-9, 1e-12, 1e-12);
   return problem;
 }
 
@@ -91,12 +82,32 @@ std::string Differences(const internal::ClosedFormCandidates& a, const internal:
   return out.str();
 }
 
+// The AVX2 build exists in optimised builds for x86-64 without sanitizers (core/CMakeLists.txt), and runs where
+// the processor has AVX2 and FMA.
+bool Avx2BuildRuns() {
+#if defined(RMC_HAVE_AVX2_BUILD)
+  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#else
+  return false;
+#endif
+}
+
 class SimdBuilds : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "this processor has no AVX2: only the baseline build runs";
+    if (!Avx2BuildRuns()) GTEST_SKIP() << "no AVX2 build here, or no AVX2 and FMA: only the baseline build runs";
   }
 };
+
+#if defined(RMC_HAVE_AVX2_BUILD)
+void FindWithAvx2(const internal::CandidateSetup& setup, const Frame<double>& X_06, const Vec3<double>& p_0_tool,
+                  const std::array<double, 6>* seed, internal::ClosedFormCandidates* out) {
+  internal::FindClosedFormCandidatesAvx2(setup, X_06, p_0_tool, seed, out);
+}
+#else
+void FindWithAvx2(const internal::CandidateSetup&, const Frame<double>&, const Vec3<double>&,
+                  const std::array<double, 6>*, internal::ClosedFormCandidates*) {}
+#endif
 
 TEST_P(SimdBuilds, GiveTheSameCandidatesToTheLastBit) {
   std::mt19937 rng(71);
@@ -121,7 +132,7 @@ TEST_P(SimdBuilds, GiveTheSameCandidatesToTheLastBit) {
       for (const std::array<double, 6>* with : seeds) {
         internal::ClosedFormCandidates baseline, avx2;
         internal::FindClosedFormCandidatesBaseline(problem.setup, X_06, X_world_tool.p, with, &baseline);
-        internal::FindClosedFormCandidatesAvx2(problem.setup, X_06, X_world_tool.p, with, &avx2);
+        FindWithAvx2(problem.setup, X_06, X_world_tool.p, with, &avx2);
         const std::string differences = Differences(baseline, avx2);
         ASSERT_TRUE(differences.empty()) << GetParam() << " trial " << trial << (check ? " checked" : " unchecked")
                                          << (with ? " seeded" : "") << ":" << differences;
@@ -147,6 +158,9 @@ TEST_P(SimdBuilds, GiveTheSameSolutionsThroughThePublicInterface) {
     IkOptions baseline_options;
     baseline_options.use_avx2 = false;
     const InverseKinematics avx2(model), baseline(model, baseline_options);
+    // The comparison is between the two builds, not one build with itself.
+    ASSERT_STREQ(avx2.closed_form_build(), "avx2");
+    ASSERT_STREQ(baseline.closed_form_build(), "baseline");
     const Kinematics fk(model);
     for (int trial = 0; trial < 300; ++trial) {
       const std::vector<double> q = testing::RandomConfiguration(model, rng);

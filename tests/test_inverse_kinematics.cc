@@ -935,6 +935,30 @@ TEST(InverseKinematics, RefinedPathThroughQ3ZeroStaysOnOneBranch) {
 // ---------------------------------------------------------------------------------------------------------------
 // Targets without solutions, and bad input.
 
+TEST(InverseKinematics, LooseTolerancesStillDropCandidatesThatMissByMoreThanOneMicrometre) {
+  // Tolerances looser than the solver's own limit for any returned solution (1e-6 m and rad): a candidate that meets
+  // the tolerances but misses by more than that limit (here the wrist snapped to q5 = 0 within a 1e-3 singularity
+  // threshold, 2e-5 rad away) is not returned by SolveAll, just as SolveNearest drops it. (The review of the direct
+  // listing of checked candidates found SolveAll returning it, and one solution more than SolveNearest.)
+  const RobotModel model = testing::LoadConfigRobot("puma560");
+  IkOptions options;
+  options.position_tolerance_m = 1e-4;
+  options.orientation_tolerance_rad = 1e-4;
+  options.wrist_singularity_threshold = 1e-3;
+  const InverseKinematics ik(model, options);
+  const JointVector q = {0.3, -0.5, 0.4, 0.2, 2e-5, 0.1};
+  const Frame<double> target = Kinematics(model).Tool(q.data());
+  const IkResult all = ik.SolveAll(target);
+  const IkResult nearest = ik.SolveNearest(target, q);
+  ASSERT_EQ(all.status, IkStatus::kOk) << all.message;
+  ASSERT_EQ(nearest.status, IkStatus::kOk) << nearest.message;
+  EXPECT_EQ(all.solutions.size(), nearest.solutions.size());
+  for (const IkSolution& solution : all.solutions) {
+    EXPECT_LE(solution.position_error_m, 1e-6) << Format(solution.q);
+    EXPECT_LE(solution.orientation_error_rad, 1e-6) << Format(solution.q);
+  }
+}
+
 TEST(InverseKinematics, TargetOutOfReachIsUnreachable) {
   for (const std::string& name : testing::ConfigRobotNames()) {
     const InverseKinematics ik(testing::LoadConfigRobot(name));

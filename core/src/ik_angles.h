@@ -23,6 +23,7 @@ struct JointRange {
   bool covers_a_turn = false;
 };
 
+// Defined in ik_setup.cc (compiled once).
 JointRange MakeJointRange(const JointLimit& limit, double theta_offset);
 
 inline namespace RMC_SIMD_NAMESPACE {

@@ -6,6 +6,13 @@
 #include <limits>
 
 namespace rmc::internal {
+
+// Both builds read and write these plain structures; a member with an alignment above a double's (Eigen's vectorised
+// fixed sizes align to 16 bytes, and to 32 under AVX) would give them different layouts in the two builds.
+static_assert(alignof(CandidateSetup) == alignof(double) && alignof(ClosedFormCandidates) == alignof(double) &&
+                  alignof(PieperGeometry) == alignof(double) && alignof(LaneChain) == alignof(double),
+              "a structure shared by the SIMD builds needs more than a double's alignment");
+
 inline namespace RMC_SIMD_NAMESPACE {
 
 namespace {
@@ -107,8 +114,8 @@ void CompareLanes(const LanePose& pose, const Vec3<double>& p_target, const Mat3
 // and the alpha4, alpha5 that are +-90 deg only to rounding. Its errors are the first's plus that bound; the tool
 // point moves by at most the bound times its distance from the wrist centre, which both share.
 void CheckWrists(const CandidateSetup& setup, const Lanes q_arm[3], const Lanes q_wrist[2][3], bool mirrored,
-                 const LaneMask& candidates, const Vec3<double>& p_0_tool, const Mat3<double>& R_0_6, double position_m[2][kLanes],
-                 double orientation_rad[2][kLanes]) {
+                 const LaneMask& candidates, const Vec3<double>& p_0_tool, const Mat3<double>& R_0_6,
+                 double position_m[2][kLanes], double orientation_rad[2][kLanes]) {
   for (int w = 0; w < 2; ++w) {
     if (w == 1 && mirrored) break;
     const Lanes q[6] = {q_arm[0], q_arm[1], q_arm[2], q_wrist[w][0], q_wrist[w][1], q_wrist[w][2]};

@@ -23,7 +23,8 @@ struct CandidateSetup {
   bool check = true;        // the geometry is ideal: check each candidate here (otherwise refinement does)
   double near_miss = 0.0;   // SolvePieper's near_miss (rad)
   double wrist_singularity_threshold = 0.0;
-  // IkOptions' tolerances: a checked candidate within both is converged.
+  // A checked candidate within both is converged and may be listed as it is: IkOptions' tolerances, but no looser
+  // than what the solver accepts at all (kRejectTolerance in inverse_kinematics.cc).
   double position_tolerance_m = 0.0;
   double orientation_tolerance_rad = 0.0;
   // For a mirrored wrist solution (pieper.h): the tool point's distance from the wrist centre, and
@@ -31,6 +32,14 @@ struct CandidateSetup {
   double wrist_to_tool_m = 0.0;
   double mirror_alpha_error_rad = 0.0;
 };
+
+// The setup for a 6-joint robot: `robot` as given (joint limits), `mdh` its modified-DH form (theta offsets, wrist
+// alphas, the real chain in `real_fk`), `ideal_mdh` the ideal geometry Pieper's method solves; tool_point_6 is the
+// tool frame's origin in frame 6. `ideal`: the real geometry is the ideal one (candidates are checked here).
+CandidateSetup MakeCandidateSetup(const RobotModel& robot, const RobotModel& mdh, const RobotModel& ideal_mdh,
+                                  const PreparedChain<double>& real_chain, const Vec3<double>& tool_point_6, bool ideal,
+                                  double near_miss, double wrist_singularity_threshold, double position_tolerance_m,
+                                  double orientation_tolerance_rad);
 
 // The candidates in arm order, each arm's first wrist solution before its second, as the solutions they become:
 // q in the representation returned, within_limits, wrist_singular, and (with CandidateSetup::check) the errors by

@@ -34,22 +34,6 @@ const char* IkStatusName(IkStatus status) {
   return "unknown";
 }
 
-namespace internal {
-
-JointRange MakeJointRange(const JointLimit& limit, double theta_offset) {
-  JointRange joint;
-  joint.limit = limit;
-  joint.theta_offset = theta_offset;
-  joint.wide = limit.upper - limit.lower > kIkTwoPi;
-  joint.k_lowest = static_cast<int>(std::ceil((limit.lower - kIkPi) / kIkTwoPi));
-  joint.k_highest = static_cast<int>(std::floor((limit.upper + kIkPi) / kIkTwoPi));
-  joint.simple = !joint.wide && limit.lower >= -3.0 * kIkPi && limit.upper <= 3.0 * kIkPi;
-  joint.covers_a_turn = limit.lower <= -kIkPi && limit.upper >= kIkPi;
-  return joint;
-}
-
-}  // namespace internal
-
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -188,6 +172,7 @@ struct InverseKinematics::Impl {
   // The closed-form stage (ik_candidates.h): what it needs of the robot, and the build for this processor.
   internal::CandidateSetup setup;
   decltype(&internal::FindClosedFormCandidatesBaseline) find_candidates = internal::FindClosedFormCandidatesBaseline;
+  const char* build_name = "baseline";
 
   Impl(const RobotModel& robot, const IkOptions& ik_options);
 
@@ -238,7 +223,6 @@ InverseKinematics::Impl::Impl(const RobotModel& robot, const IkOptions& ik_optio
   Require(options.max_nearest_solutions >= 1, "max_nearest_solutions must be at least 1");
 
   const RobotModel mdh = ModifiedDH(robot);
-  for (int i = 0; i < 6; ++i) setup.joints[i] = internal::MakeJointRange(robot.joint_limits[i], mdh.links[i].theta_offset);
 
   // The ideal geometry: a spherical wrist (a4 = a5 = d5 = 0, beta3 = beta4 = beta5 = 0) and no beta in the arm
   // (beta1 = beta2 = 0, which Craig's position equations assume). Everything else is kept.
@@ -280,7 +264,6 @@ InverseKinematics::Impl::Impl(const RobotModel& robot, const IkOptions& ik_optio
     elbow.alpha = std::cos(elbow.alpha) > 0.0 ? 0.0 : kPi;
     ideal = false;
   }
-  setup.pieper = internal::MakePieperGeometry(ideal_model);
 
   // X_world_tool = X_world_0' * X_0'_6 * Tx(a6) Rx(alpha6) * X_flange_tool.
   Frame<double> X_world_0 = FrameOf(mdh.base);
@@ -296,19 +279,17 @@ InverseKinematics::Impl::Impl(const RobotModel& robot, const IkOptions& ik_optio
   auto is_identity = [](const Frame<double>& X) { return X.R == Mat3<double>::Identity() && X.p == Vec3<double>::Zero(); };
   base_is_frame_0 = is_identity(X_0_world);
   tool_is_frame_6 = is_identity(X_tool_6);
-  setup.chain = internal::MakeLaneChain(fk.chain(), X_6_tool.p);
-  setup.check = ideal;
-  setup.near_miss = ideal ? 0.0 : kNearMissAngle;
-  setup.wrist_singularity_threshold = options.wrist_singularity_threshold;
-  setup.position_tolerance_m = options.position_tolerance_m;
-  setup.orientation_tolerance_rad = options.orientation_tolerance_rad;
-  setup.wrist_to_tool_m = (X_6_tool.p + Vec3<double>(0.0, 0.0, mdh.links[5].d)).norm();
-  setup.mirror_alpha_error_rad =
-      2.0 * (std::abs(std::cos(mdh.links[4].alpha)) + std::abs(std::cos(mdh.links[5].alpha)));
+  setup = internal::MakeCandidateSetup(robot, mdh, ideal_model, fk.chain(), X_6_tool.p, ideal,
+                                      ideal ? 0.0 : kNearMissAngle, options.wrist_singularity_threshold,
+                                      std::min(options.position_tolerance_m, kRejectTolerance),
+                                      std::min(options.orientation_tolerance_rad, kRejectTolerance));
 #if defined(RMC_HAVE_AVX2_BUILD)
   // The AVX2 build of the closed-form stage gives the same results to the last bit (lanes.h), in about two thirds
-  // of the time (docs/performance.md).
-  if (options.use_avx2 && __builtin_cpu_supports("avx2")) find_candidates = internal::FindClosedFormCandidatesAvx2;
+  // of the time (docs/performance.md). SLEEF's AVX2 sincos, which it calls, needs FMA as well.
+  if (options.use_avx2 && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+    find_candidates = internal::FindClosedFormCandidatesAvx2;
+    build_name = "avx2";
+  }
 #endif
 }
 
@@ -375,7 +356,8 @@ PoseError InverseKinematics::Impl::Refine(const Frame<double>& target, JointVect
     const Mat3<double> E = target.R * out->X.R.transpose();
     out->e.tail<3>() = 0.5 * Vec3<double>(E(2, 1) - E(1, 2), E(0, 2) - E(2, 0), E(1, 0) - E(0, 1));
     out->cost = out->e.squaredNorm();
-    out->error = {out->e.head<3>().norm(), internal::AngleFromSineCosine(out->e.tail<3>().norm(), 0.5 * (E.trace() - 1.0))};
+    out->error = {out->e.head<3>().norm(),
+                  internal::AngleFromSineCosine(out->e.tail<3>().norm(), 0.5 * (E.trace() - 1.0))};
   };
   // Two evaluations, current and trial, swapped by pointer when a step is taken (each holds seven frames).
   Evaluation evaluations[2];
@@ -616,6 +598,8 @@ InverseKinematics::InverseKinematics(const RobotModel& model, IkOptions options)
     : impl_(std::make_shared<const Impl>(model, options)) {}
 
 bool InverseKinematics::is_ideal() const { return impl_->ideal; }
+
+const char* InverseKinematics::closed_form_build() const { return impl_->build_name; }
 
 IkResult InverseKinematics::SolveAll(const Frame<double>& X_world_tool) const {
   return impl_->Solve(X_world_tool, nullptr, kMaxIkSolutions);

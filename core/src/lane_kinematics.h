@@ -1,8 +1,9 @@
 // Forward kinematics of four configurations at once, in SIMD lanes (lanes.h): how inverse kinematics checks its
 // closed-form candidates. It applies the elementary motions of ToolPose (forward_kinematics.h) for a modified-DH
 // chain, with the same prepared values (PreparedChain of the real geometry, Hayati betas included) and the joint
-// angles' sines and cosines from SLEEF's sincos of the same accuracy (3.5 ulp), but from the last link inwards: on the tool point and on
-// frame 6's x and z axes (its y axis is z x x), which is all a pose needs and cheaper than composing matrices.
+// angles' sines and cosines from SLEEF's sincos of the same accuracy (3.5 ulp), but from the last link inwards: on
+// the tool point and on frame 6's x and z axes (its y axis is z x x), which is all a pose needs and cheaper than
+// composing matrices.
 //
 // It works in frame 0', after the base transform and the first link's alpha_0, a_0, beta_0 (they carry no joint):
 // the caller compares with the target brought into frame 0', which changes neither a distance nor the angle

@@ -85,6 +85,9 @@ class InverseKinematics {
   // solves it directly; otherwise every solution is refined on the real geometry.
   bool is_ideal() const;
 
+  // Which build of the closed-form stage this solver runs: "avx2" or "baseline" (IkOptions::use_avx2).
+  const char* closed_form_build() const;
+
   // Every real solution (up to 8) for a tool pose in the world frame, each checked by forward kinematics on the
   // real geometry. status kOk means at least one solution lies within the joint limits.
   IkResult SolveAll(const Frame<double>& X_world_tool) const;
