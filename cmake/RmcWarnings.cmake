@@ -7,8 +7,11 @@ target_compile_options(rmc_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow 
 
 add_library(rmc_sanitizers INTERFACE)
 if(RMC_SANITIZE)
+  # -O1 after the build type's -O3: the optimisation AddressSanitizer recommends, and it compiles our Eigen, Ceres
+  # and CLI11 code in half to a third of the time (docs/performance.md, "CI and test time"). NDEBUG stays as the
+  # build type sets it, so the sanitizer pass checks the same code paths as the Release pass.
   target_compile_options(rmc_sanitizers INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                  -fno-sanitize-recover=all)
+                                                  -fno-sanitize-recover=all -O1)
   target_link_options(rmc_sanitizers INTERFACE -fsanitize=address,undefined)
 endif()
 

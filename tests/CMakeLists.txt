@@ -25,8 +25,19 @@ foreach(source ${RMC_TEST_SOURCES})
   if(name MATCHES "^test_(rmcd_end_to_end|calibration_consistency)$")
     set(labels long)
   endif()
+  # ctest -j starts the tests of highest COST first. A clean build folder has no measured costs yet, so the programs
+  # with tests of many seconds (their longest test's seconds in the Release pass; the sanitizer pass keeps the order)
+  # say so here: they start first and the short tests fill the other cores around them.
+  set(cost 0)
+  if(name MATCHES "^test_(rmcd_end_to_end|vision_measure)$")
+    set(cost 40)
+  elseif(name MATCHES "^test_(calibration_consistency|vision_rotation|vision_tilt|vision_camcal)$")
+    set(cost 15)
+  elseif(name MATCHES "^test_(labsim_session|report_chromium|vision_render_tool|tools|rmcd_loop|rmcd_process)$")
+    set(cost 3)
+  endif()
   # A test that GTEST_SKIP()s (the lab bridge on a host without a multicast route) shows as skipped, not passed.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${labels}
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${labels} COST ${cost}
     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
 

@@ -302,8 +302,10 @@ TEST_F(LabsimProcess, AStepThroughTheBridgeShowsTheGraduationOfThatPose) {
   EXPECT_NEAR(m.edge_m, expected.y(), 2e-6);
   EXPECT_NEAR(readings_[0].distance_m, expected.z(), 50e-6);
 
-  EXPECT_EQ(bridge.Stop(milliseconds(3000)), 0) << Logs();
-  EXPECT_EQ(labsim.Stop(milliseconds(3000)), 0) << Logs();
+  // A clean exit on SIGTERM is the point, not its speed: rmc-labsim finishes the frame it renders first, which under
+  // the sanitizers on a loaded machine took more than 3 s once.
+  EXPECT_EQ(bridge.Stop(milliseconds(15000)), 0) << Logs();
+  EXPECT_EQ(labsim.Stop(milliseconds(15000)), 0) << Logs();
   EXPECT_NE(Slurp(directory_.File("labsim.txt")).find("operator, placement 0: confirmed"), std::string::npos);
 }
 
