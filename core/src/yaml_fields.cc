@@ -278,6 +278,15 @@ double RequiredQuantity(const MapReader& map, const std::string& base, const Qua
   return ReadUnitValue(map, RequiredEntry(map, base, quantity, hint));
 }
 
+double ReadPositiveNumber(const MapReader& map, const MapReader::Entry& entry, bool zero_allowed) {
+  const double value = ReadNumber(map, entry.key, entry.value, entry.line);
+  if (zero_allowed ? !(value >= 0.0) : !(value > 0.0)) {
+    map.Fail(entry, std::string(zero_allowed ? "must be 0 or more" : "must be positive") + ", got " +
+                        Describe(entry.value));
+  }
+  return value;
+}
+
 int64_t ReadWholeNumber(const MapReader& map, const MapReader::Entry& entry, double lowest, double highest) {
   const double value = ReadNumber(map, entry.key, entry.value, entry.line);
   if (value != std::floor(value) || value < lowest || value > highest) {

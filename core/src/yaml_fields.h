@@ -120,6 +120,8 @@ double ReadNumber(const MapReader& map, const std::string& key, const YAML::Node
 std::string ReadString(const MapReader& map, const MapReader::Entry& entry);
 std::string ReadNonEmptyString(const MapReader& map, const MapReader::Entry& entry);
 bool ReadBool(const MapReader& map, const MapReader::Entry& entry);
+// A number above 0 ("must be positive, got ..."), or with zero_allowed 0 or above ("must be 0 or more, got ...").
+double ReadPositiveNumber(const MapReader& map, const MapReader::Entry& entry, bool zero_allowed = false);
 // A whole number within [lowest, highest] ("must be a whole number from L to H, got ...").
 int64_t ReadWholeNumber(const MapReader& map, const MapReader::Entry& entry, double lowest, double highest);
 

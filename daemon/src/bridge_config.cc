@@ -19,10 +19,7 @@ constexpr std::size_t kMaxFileBytes = 1u << 20;
 // A number that must be positive; `fallback` when the key is absent.
 double ReadPositive(const MapReader& map, const std::string& key, double fallback) {
   const MapReader::Entry* entry = map.Find(key);
-  if (entry == nullptr) return fallback;
-  const double value = ReadNumber(map, entry->key, entry->value, entry->line);
-  if (!(value > 0.0)) map.Fail(*entry, "must be positive, got " + Describe(entry->value));
-  return value;
+  return entry == nullptr ? fallback : ReadPositiveNumber(map, *entry);
 }
 
 std::chrono::milliseconds Milliseconds(double seconds) {

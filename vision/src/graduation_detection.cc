@@ -67,13 +67,13 @@ std::vector<Dip> FindDips(const std::vector<double>& profile, double fraction, d
 // Fewest pixels (of the halved image) a projection bin must hold to be a mean.
 constexpr double kMinBinWeight = 4.0;
 
-// The orientation of the ruler's axes modulo 90 degrees: gradients of the graduations' edges and of the straight
-// edge all point along the two axes, so 4 x their angle agrees; weighted by the squared magnitude.
+// Calls visit(c2, s2, m2) for every pixel whose gradient magnitude m reaches min_magnitude, with c2 = m^2 cos(2 phi)
+// and s2 = m^2 sin(2 phi) of its direction phi (from x^2 - y^2 and 2 x y: no angle is computed per pixel).
 // gx, gy: Scharr derivatives of the halved image (Scharr, not Sobel: on steps as sharp as the halved image's, the
 // 3 x 3 Sobel turns the gradient by up to 0.85 degree near 22.5 degrees; Scharr's kernel is isotropic to about 0.1).
-double AxisAngle(const cv::Mat& gx, const cv::Mat& gy, double min_magnitude) {
+template <typename Visit>
+void ForEachStrongGradient(const cv::Mat& gx, const cv::Mat& gy, double min_magnitude, Visit visit) {
   const float min_square = static_cast<float>(min_magnitude * min_magnitude);
-  double c4 = 0.0, s4 = 0.0;
   for (int v = 0; v < gx.rows; ++v) {
     const float* x = gx.ptr<float>(v);
     const float* y = gy.ptr<float>(v);
@@ -81,12 +81,20 @@ double AxisAngle(const cv::Mat& gx, const cv::Mat& gy, double min_magnitude) {
       const float xx = x[u] * x[u], yy = y[u] * y[u];
       const float square = xx + yy;
       if (square < min_square) continue;
-      // m^2 cos(4 phi) and m^2 sin(4 phi) from cos(2 phi) = (x^2 - y^2) / m^2, sin(2 phi) = 2 x y / m^2.
-      const double c2 = xx - yy, s2 = 2.0 * x[u] * y[u];
-      c4 += (c2 * c2 - s2 * s2) / square;
-      s4 += 2.0 * c2 * s2 / square;
+      visit(static_cast<double>(xx - yy), 2.0 * x[u] * y[u], static_cast<double>(square));
     }
   }
+}
+
+// The orientation of the ruler's axes modulo 90 degrees: gradients of the graduations' edges and of the straight
+// edge all point along the two axes, so 4 x their angle agrees; weighted by the squared magnitude.
+double AxisAngle(const cv::Mat& gx, const cv::Mat& gy, double min_magnitude) {
+  double c4 = 0.0, s4 = 0.0;
+  ForEachStrongGradient(gx, gy, min_magnitude, [&](double c2, double s2, double square) {
+    // m^2 cos(4 phi) and m^2 sin(4 phi) from cos(2 phi) = c2 / m^2, sin(2 phi) = s2 / m^2.
+    c4 += (c2 * c2 - s2 * s2) / square;
+    s4 += 2.0 * c2 * s2 / square;
+  });
   return 0.25 * std::atan2(s4, c4);
 }
 
@@ -95,23 +103,14 @@ double AxisAngle(const cv::Mat& gx, const cv::Mat& gy, double min_magnitude) {
 // perpendicular on the ruler but not in the image of a tilted camera (perspective), where the edge can lean by
 // several degrees from the graduations' normal; AxisAngle's mean of both is then off for each.
 double FamilyAngle(const cv::Mat& gx, const cv::Mat& gy, double angle, double min_magnitude) {
-  const float min_square = static_cast<float>(min_magnitude * min_magnitude);
   const double cos_limit = std::cos(2.0 * 20.0 * 3.14159265358979323846 / 180.0);
   const double c0 = std::cos(2.0 * angle), s0 = std::sin(2.0 * angle);
   double c2_sum = 0.0, s2_sum = 0.0;
-  for (int v = 0; v < gx.rows; ++v) {
-    const float* x = gx.ptr<float>(v);
-    const float* y = gy.ptr<float>(v);
-    for (int u = 0; u < gx.cols; ++u) {
-      const float xx = x[u] * x[u], yy = y[u] * y[u];
-      const float square = xx + yy;
-      if (square < min_square) continue;
-      const double c2 = xx - yy, s2 = 2.0 * x[u] * y[u];  // m^2 cos(2 phi), m^2 sin(2 phi)
-      if ((c2 * c0 + s2 * s0) < cos_limit * square) continue;
-      c2_sum += c2;
-      s2_sum += s2;
-    }
-  }
+  ForEachStrongGradient(gx, gy, min_magnitude, [&](double c2, double s2, double square) {
+    if ((c2 * c0 + s2 * s0) < cos_limit * square) return;
+    c2_sum += c2;
+    s2_sum += s2;
+  });
   return c2_sum == 0.0 && s2_sum == 0.0 ? angle : 0.5 * std::atan2(s2_sum, c2_sum);
 }
 

@@ -22,13 +22,7 @@ constexpr std::size_t kMaxFileBytes = 1u << 20;
 // A number that must be >= 0 (or > 0 when `positive`); `fallback` when absent.
 double ReadNonNegative(const MapReader& map, const std::string& key, double fallback, bool positive = false) {
   const MapReader::Entry* entry = map.Find(key);
-  if (entry == nullptr) return fallback;
-  const double value = ReadNumber(map, entry->key, entry->value, entry->line);
-  if (positive ? !(value > 0.0) : !(value >= 0.0)) {
-    map.Fail(*entry, std::string(positive ? "must be positive" : "must be 0 or more") + ", got " +
-                         Describe(entry->value));
-  }
-  return value;
+  return entry == nullptr ? fallback : ReadPositiveNumber(map, *entry, !positive);
 }
 
 // Six joint angles in the unit of the key (`base`_rad | `base`_deg).

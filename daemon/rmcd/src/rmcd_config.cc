@@ -22,12 +22,6 @@ constexpr FileKind kRmcdFile = {"rmc-rmcd/1", "an rmcd configuration", "an rmcd 
                                 "schema, plan, camera, ruler, sensor, output_dir, safety, ..."};
 constexpr std::size_t kMaxFileBytes = 1u << 20;
 
-double ReadPositive(const MapReader& map, const MapReader::Entry& entry) {
-  const double value = ReadNumber(map, entry.key, entry.value, entry.line);
-  if (!(value > 0.0)) map.Fail(entry, "must be positive, got " + Describe(entry.value));
-  return value;
-}
-
 std::array<double, 3> ReadVector3(const MapReader& map, const MapReader::Entry& entry) {
   if (!entry.value.IsSequence() || entry.value.size() != 3) {
     const std::string got =
@@ -54,7 +48,7 @@ std::array<double, 6> ReadJointSteps(const MapReader& map, const MapReader::Entr
     }
     return out;
   }
-  out.fill(ReadPositive(map, entry));
+  out.fill(ReadPositiveNumber(map, entry));
   return out;
 }
 
@@ -111,7 +105,7 @@ void ReadSafety(const MapReader& file, RmcdConfig* config) {
     }
   }
   s.max_joint_step_rad = ReadJointSteps(map, Required(map, "max_joint_step_rad", "give the largest joint change"));
-  s.heartbeat_stale_s = ReadPositive(map, Required(map, "heartbeat_stale_s", "give the heartbeat's staleness"));
+  s.heartbeat_stale_s = ReadPositiveNumber(map, Required(map, "heartbeat_stale_s", "give the heartbeat's staleness"));
 }
 
 void ReadRetries(const MapReader& file, RmcdConfig* config) {
@@ -121,7 +115,7 @@ void ReadRetries(const MapReader& file, RmcdConfig* config) {
   map.ExpectOnly({"capture", "move", "move_delay_s"});
   if (const MapReader::Entry* e = map.Find("capture")) config->retries.capture = static_cast<int>(ReadWholeNumber(map, *e, 0, 100));
   if (const MapReader::Entry* e = map.Find("move")) config->retries.move = static_cast<int>(ReadWholeNumber(map, *e, 0, 100));
-  if (const MapReader::Entry* e = map.Find("move_delay_s")) config->retries.move_delay_s = ReadPositive(map, *e);
+  if (const MapReader::Entry* e = map.Find("move_delay_s")) config->retries.move_delay_s = ReadPositiveNumber(map, *e);
 }
 
 void ReadTimeouts(const MapReader& file, RmcdConfig* config) {
@@ -129,9 +123,11 @@ void ReadTimeouts(const MapReader& file, RmcdConfig* config) {
   if (entry == nullptr) return;
   const MapReader map(file.source(), "timeouts", entry->value, entry->line);
   map.ExpectOnly({"move_s", "capture_s", "joint_state_s"});
-  if (const MapReader::Entry* e = map.Find("move_s")) config->timeouts.move_s = ReadPositive(map, *e);
-  if (const MapReader::Entry* e = map.Find("capture_s")) config->timeouts.capture_s = ReadPositive(map, *e);
-  if (const MapReader::Entry* e = map.Find("joint_state_s")) config->timeouts.joint_state_s = ReadPositive(map, *e);
+  if (const MapReader::Entry* e = map.Find("move_s")) config->timeouts.move_s = ReadPositiveNumber(map, *e);
+  if (const MapReader::Entry* e = map.Find("capture_s")) config->timeouts.capture_s = ReadPositiveNumber(map, *e);
+  if (const MapReader::Entry* e = map.Find("joint_state_s")) {
+    config->timeouts.joint_state_s = ReadPositiveNumber(map, *e);
+  }
 }
 
 void ReadRepeatability(const MapReader& file, RmcdConfig* config) {
@@ -140,7 +136,9 @@ void ReadRepeatability(const MapReader& file, RmcdConfig* config) {
   const MapReader map(file.source(), "repeatability", entry->value, entry->line);
   map.ExpectOnly({"cycles", "approach_m"});
   if (const MapReader::Entry* e = map.Find("cycles")) config->repeatability.cycles = static_cast<int>(ReadWholeNumber(map, *e, 1, 1000));
-  if (const MapReader::Entry* e = map.Find("approach_m")) config->repeatability.approach_m = ReadPositive(map, *e);
+  if (const MapReader::Entry* e = map.Find("approach_m")) {
+    config->repeatability.approach_m = ReadPositiveNumber(map, *e);
+  }
 }
 
 void ReadNoise(const MapReader& file, RmcdConfig* config) {
@@ -148,8 +146,8 @@ void ReadNoise(const MapReader& file, RmcdConfig* config) {
   if (entry == nullptr) return;
   const MapReader map(file.source(), "noise", entry->value, entry->line);
   map.ExpectOnly({"offset_xy_m", "offset_z_m", "joint_repeatability_rad"});
-  config->noise.offset_xy_m = ReadPositive(map, Required(map, "offset_xy_m", "give the image offsets' sigma"));
-  config->noise.offset_z_m = ReadPositive(map, Required(map, "offset_z_m", "give the sensor's sigma"));
+  config->noise.offset_xy_m = ReadPositiveNumber(map, Required(map, "offset_xy_m", "give the image offsets' sigma"));
+  config->noise.offset_z_m = ReadPositiveNumber(map, Required(map, "offset_z_m", "give the sensor's sigma"));
   const MapReader::Entry& joint = Required(map, "joint_repeatability_rad", "give the joints' repeatability sigma");
   config->noise.joint_repeatability_rad = ReadNumber(map, joint.key, joint.value, joint.line);
   if (config->noise.joint_repeatability_rad < 0.0) map.Fail(joint, "must not be negative");
