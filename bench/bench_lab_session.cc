@@ -29,7 +29,7 @@ void BM_ParseWhereReply(benchmark::State& state) {
     a465::ReplyReader reader("test> ");
     reader.Feed(bytes);
     std::string problem;
-    benchmark::DoNotOptimize(a465::ParseWhere(a465::ParseReply("w2\r", reader.lines()), &problem));
+    benchmark::DoNotOptimize(a465::ParseWhere(a465::Where::kActual, a465::ParseReply("w2\r", reader.lines()), &problem));
   }
 }
 BENCHMARK(BM_ParseWhereReply);
@@ -55,11 +55,14 @@ struct Rig {
     EmulatorOptions options;
     options.initial_joints_rad = kStart;
     options.time_scale = 1000.0;  // motions take no time worth measuring: the exchanges are measured
-    emulator = std::make_unique<C500cEmulator>(
-        std::make_shared<NominalArm>(LoadRobotFile(std::string(RMC_SOURCE_DIR) + "/config/robots/crs_a465.yaml")),
-        options);
+    const RobotModel robot = LoadRobotFile(std::string(RMC_SOURCE_DIR) + "/config/robots/crs_a465.yaml");
+    emulator = std::make_unique<C500cEmulator>(std::make_shared<NominalArm>(robot), options);
     serial.device = emulator->device_path();
-    session = std::make_unique<ControllerSession>(port, serial, SessionOptions{});
+    SessionOptions session_options;
+    // The bridge's limits: the robot file's joints, readings that may change 1000 times faster than the A465's.
+    for (int i = 0; i < 6; ++i) session_options.limits.joints[i] = robot.joint_limits[static_cast<std::size_t>(i)];
+    for (double& speed : session_options.limits.max_speed_rad_s) speed *= 1000.0;
+    session = std::make_unique<ControllerSession>(port, serial, session_options);
     session->Connect();
   }
   std::unique_ptr<C500cEmulator> emulator;
@@ -87,7 +90,7 @@ void BM_SessionStraightStep(benchmark::State& state) {
     RigidTransformParameters step;
     step.x = 0.001 * direction;
     direction = -direction;
-    const Outcome<Done> sent = rig.session->MoveStraightBy(step);
+    const Outcome<Done> sent = rig.session->MoveStraightBy(step, std::chrono::steady_clock::now() + std::chrono::seconds(5));
     if (!sent.ok()) state.SkipWithError(sent.message.c_str());
     const Outcome<ControllerPosition> done = rig.session->WaitUntilFinished(std::chrono::milliseconds(5000));
     if (!done.ok()) state.SkipWithError(done.message.c_str());

@@ -67,7 +67,8 @@ endforeach()
 if(EXISTS ${PROJECT_SOURCE_DIR}/config/systemd/rmcd.service)
   # Debian's systemd reads units from /lib/systemd/system (not under the /usr prefix on bookworm).
   set(RMC_SYSTEMD_UNIT_DIR /lib/systemd/system CACHE PATH "Where the rmcd unit file is installed")
-  install(FILES ${PROJECT_SOURCE_DIR}/config/systemd/rmcd.service DESTINATION ${RMC_SYSTEMD_UNIT_DIR})
+  install(FILES ${PROJECT_SOURCE_DIR}/config/systemd/rmcd.service ${PROJECT_SOURCE_DIR}/config/systemd/a465-bridge.service
+          DESTINATION ${RMC_SYSTEMD_UNIT_DIR})
 endif()
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.md"
         PATTERN "*.png" PATTERN "*.svg")

@@ -10,16 +10,18 @@ add_library(rmc_lab ${RMC_LAB_SOURCES})
 add_library(rmc::lab ALIAS rmc_lab)
 target_include_directories(rmc_lab PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 find_package(Threads REQUIRED)
+# OpenSSL's libcrypto: HMAC-SHA256 of the move commands (move_auth.cc).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(rmc_lab
   PUBLIC rmc::core rmc::lcmtypes Threads::Threads
-  PRIVATE rmc_build_flags)
+  PRIVATE rmc_build_flags OpenSSL::Crypto)
 # The core's strict YAML and text-file helpers, for the bridge's configuration file.
 target_include_directories(rmc_lab PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
 
 # a465-bridge: LCM <-> the C500C over a serial line. tools/cli_common.h: the exit codes and error reporting every
 # rmc tool shares.
 add_executable(a465-bridge src/a465_bridge_main.cc)
-target_link_libraries(a465-bridge PRIVATE rmc::lab CLI11::CLI11 rmc_build_flags)
+target_link_libraries(a465-bridge PRIVATE rmc::lab PkgConfig::SYSTEMD CLI11::CLI11 rmc_build_flags)
 target_include_directories(a465-bridge PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 
 # tests/test_lab_bridge runs the a465-bridge program: build it first. tests/ is added after this folder, so the

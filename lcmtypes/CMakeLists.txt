@@ -8,6 +8,7 @@ set(RMC_LCM_TYPES
   joint_state_t
   move_command_t
   move_status_t
+  bridge_session_t
   capture_request_t
   camera_frame_t
   displacement_reading_t

@@ -7,11 +7,14 @@
 #include <stdlib.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "rmc/core/inverse_kinematics.h"
+#include "rmc/core/robot_model.h"
+#include "rmc/lab/motion_limits.h"
 
 namespace rmc::lab::testing {
 
@@ -24,6 +27,21 @@ constexpr double kWireLengthTolerance = 0.00005e-3 * 1.01;
 
 // A posture of the A465 away from singularities and limits, in rad.
 inline const JointVector kStart{0.2, -0.4, 0.9, 0.3, 0.8, -0.5};
+
+// The bridge's limits for `model` with an emulator running `time_scale` times faster than the A465 (whose top speeds
+// the emulator's options hold by default): its joint readings may change that much faster.
+inline MotionLimits LimitsFor(const RobotModel& model, double time_scale) {
+  MotionLimits limits;
+  for (int i = 0; i < 6; ++i) limits.joints[i] = model.joint_limits[static_cast<std::size_t>(i)];
+  for (double& speed : limits.max_speed_rad_s) speed *= time_scale;
+  return limits;
+}
+
+// A move's deadline `seconds` from now.
+inline std::chrono::steady_clock::time_point SecondsFromNow(double seconds) {
+  return std::chrono::steady_clock::now() +
+         std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(seconds));
+}
 
 // A folder under /tmp, removed with the files named in `files` when the object goes.
 class TempDirectory {

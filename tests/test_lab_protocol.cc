@@ -36,6 +36,8 @@ TEST(LabProtocolCommands, BytesOfEveryCommand) {
   EXPECT_EQ(VersionCommand(), "robotver\r");
   EXPECT_EQ(StartAshCommand("test"), "ash test\r");
   EXPECT_EQ(WakeCommand(), "\r");
+  EXPECT_EQ(HaltCommand(), "halt\r");
+  EXPECT_EQ(AnswerExitQuestion(false), "n\r");
   EXPECT_EQ(AshPrompt("test"), "test> ");
 }
 
@@ -43,6 +45,41 @@ TEST(LabProtocolCommands, NumbersThatRoundToZeroHaveNoSign) {
   EXPECT_EQ(JointCommand(1, -0.00004), "joint 1,0.0000\r");
   EXPECT_EQ(JointCommand(1, -0.0), "joint 1,0.0000\r");
   EXPECT_EQ(JointCommand(1, -0.00005000001), "joint 1,-0.0001\r");
+}
+
+// The overflow: std::to_chars of 1e300 with four decimals does not fit any buffer; nothing must be built.
+TEST(LabProtocolCommands, NumbersThatCannotBeWrittenBuildNoCommand) {
+  for (double bad : {1e300, -1e300, 1e308, 1.2e19, 10000.0, -9999.99996, std::nan(""), HUGE_VAL, -HUGE_VAL}) {
+    EXPECT_FALSE(FormatWireNumber(bad).has_value()) << bad;
+    EXPECT_FALSE(JointCommand(1, bad).has_value()) << bad;
+    EXPECT_FALSE(ShiftCommand("p", WireLocation{bad, 0, 0, 0, 0, 0}).has_value()) << bad;
+  }
+  EXPECT_EQ(FormatWireNumber(9999.9999), "9999.9999");
+  EXPECT_EQ(FormatWireNumber(-9999.99994), "-9999.9999");
+  EXPECT_FALSE(JointCommand(0, 1.0).has_value());
+  EXPECT_FALSE(JointCommand(7, 1.0).has_value());
+  EXPECT_FALSE(ShiftCommand("p q", WireLocation{}).has_value());
+}
+
+TEST(LabProtocolCommands, TheLastGateTakesOnlyTheGrammar) {
+  std::string problem;
+  for (const std::string& good :
+       {std::string("w0\r"), std::string("w4\r"), std::string("\r"), std::string("halt\r"), std::string("joint 6,-359.9999\r"),
+        std::string("wshift rmc_p,1.0000,0.0000,-2.5000,0.0000,-0.0001,90.0000\r"), std::string("moves rmc_p\r"),
+        std::string("speed 100\r"), std::string("online off\r"), std::string("ash test\r"), std::string("n\r")}) {
+    EXPECT_TRUE(CheckCommandLine(good, &problem)) << good << ": " << problem;
+  }
+  // The stack bytes after "joint 6,", a number of another form, a joint 7, a line without its CR, two
+  // commands in one write, a byte that is not printable, an unknown verb.
+  const std::string stack = std::string("joint 6,") + std::string("\x90\x11\x7f\x01", 4) + "\r";
+  for (const std::string& bad :
+       {stack, std::string("joint 1,57295.7795\r"), std::string("joint 1,1e300\r"), std::string("joint 2,-0.5\r"),
+        std::string("joint 7,1.0000\r"), std::string("joint 1,1.0000"), std::string("w2\rw4\r"),
+        std::string("joint 1,-99990.0000\r"), std::string("speed 0\r"), std::string("speed 101\r"),
+        std::string("jmove p\r"), std::string("wshift rmc_p,1.0000\r"), std::string("here p q\r"),
+        std::string("joint 1,1.0000\n"), std::string("")}) {
+    EXPECT_FALSE(CheckCommandLine(bad, &problem)) << bad;
+  }
 }
 
 TEST(LabProtocolCommands, VariableNames) {
@@ -80,12 +117,33 @@ TEST(LabProtocolReader, LoneCarriageReturnsAndLineFeedsEndLines) {
   EXPECT_EQ(reader.prompt(), PromptKind::kAsh);
 }
 
-TEST(LabProtocolReader, NoiseBytesAreDroppedAndCounted) {
+TEST(LabProtocolReader, NoiseBytesAreCountedAndMakeTheReplyUnclean) {
   ReplyReader reader("test> ");
   const char raw[] = "\x01\xff" "spe\x80" "ed\r\n\x00\x1b" "Speed: 5\x7f" "0\r\n\x90test> ";
   reader.Feed(std::string(raw, sizeof(raw) - 1));
-  EXPECT_EQ(reader.lines(), (std::vector<std::string>{"speed", "Speed: 50"}));
   EXPECT_EQ(reader.noise_bytes(), 7u);
+  EXPECT_FALSE(reader.clean());
+  EXPECT_EQ(reader.prompt(), PromptKind::kAsh);
+  // The case: a noise byte inside "10.0000" would make it 100000 if dropped; the reply is not clean.
+  ReplyReader number("test> ");
+  number.Feed(std::string("End point joints: #{10\x01.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000}\r\ntest> "));
+  EXPECT_FALSE(number.clean());
+  ReplyReader text("test> ");
+  text.Feed("Speed: 50\r\ntest> ");
+  EXPECT_TRUE(text.clean());
+}
+
+TEST(LabProtocolReader, MemoryIsBoundedUnderAnEndlessLine) {
+  ReplyReader reader("test> ");
+  const std::string block(1000, 'x');
+  for (int i = 0; i < 1000; ++i) reader.Feed(block);  // 1 MB without a line end
+  EXPECT_LE(reader.partial_line().size(), ReplyReader::kMaxLineBytes);
+  EXPECT_GE(reader.overflow_bytes(), 1000u * 1000u - ReplyReader::kMaxLineBytes);
+  EXPECT_FALSE(reader.clean());
+  for (int i = 0; i < 1000; ++i) reader.Feed("a line\r\n");
+  EXPECT_EQ(reader.lines().size(), ReplyReader::kMaxLines);
+  // A prompt still ends it.
+  reader.Feed("test> ");
   EXPECT_EQ(reader.prompt(), PromptKind::kAsh);
 }
 
@@ -113,10 +171,9 @@ TEST(LabProtocolReplies, EchoIsRecognisedAndRemoved) {
   const Reply without_echo = ParseReply("speed\r", {"Speed: 30"});
   EXPECT_FALSE(without_echo.echo_seen);
   EXPECT_EQ(without_echo.body, (std::vector<std::string>{"Speed: 30"}));
-  // Printable noise before the echo.
+  // The echo is the whole line: printable noise before it makes it no echo.
   const Reply noisy = ParseReply("w2", {"#%w2", "x"});
-  EXPECT_TRUE(noisy.echo_seen);
-  EXPECT_EQ(noisy.body, (std::vector<std::string>{"x"}));
+  EXPECT_FALSE(noisy.echo_seen);
   EXPECT_FALSE(ParseReply("", {"x"}).echo_seen);
   // The end of an earlier reply that came late, before this one's echo, is dropped.
   const Reply late = ParseReply("speed\r", {"Actual joints: #{1, 2, 3, 4, 5, 6}", "speed", "Speed: 30"});
@@ -137,6 +194,14 @@ TEST(LabProtocolReplies, ExceptionWithModuleLine) {
   EXPECT_EQ(reply.error->code, "Arm power is OFF");
   EXPECT_EQ(reply.error->line, "Process 193: exception raised (code = 'Arm power is OFF')");
   EXPECT_TRUE(reply.body.empty());
+  EXPECT_EQ(reply.problem, "");
+  // An error among other lines, and two errors, do not read.
+  EXPECT_NE(ParseReply("w2", {"w2", "Process 1: exception raised (code = 'Arm power is OFF')", "Speed: 30"}).problem,
+            "");
+  EXPECT_NE(ParseReply("w2", {"w2", "Process 1: exception raised (code = 'A')",
+                              "Process 1: exception raised (code = 'B')"})
+                .problem,
+            "");
 }
 
 TEST(LabProtocolReplies, EveryDocumentedErrorIsClassified) {
@@ -166,10 +231,9 @@ TEST(LabProtocolReplies, EveryDocumentedErrorIsClassified) {
 }
 
 TEST(LabProtocolReplies, CutOffExceptionAndUnknownCommand) {
-  const std::optional<ControllerError> cut = ParseErrorLine("Process 3: exception raised (code = 'Arm po");
-  ASSERT_TRUE(cut.has_value());
-  EXPECT_EQ(cut->code, "Arm po");
-  EXPECT_EQ(cut->kind, ErrorKind::kOther);
+  // A cut-off error line is a line of no grammar (the session refuses the reply and checks what happened).
+  EXPECT_FALSE(ParseErrorLine("Process 3: exception raised (code = 'Arm po").has_value());
+  EXPECT_FALSE(ParseErrorLine("Process x: exception raised (code = 'Arm power is OFF')").has_value());
   const std::optional<ControllerError> unknown = ParseErrorLine("ash: Unknown command 'jmove'");
   ASSERT_TRUE(unknown.has_value());
   EXPECT_EQ(unknown->kind, ErrorKind::kUnknownCommand);
@@ -182,7 +246,7 @@ TEST(LabProtocolReplies, WhereReadsWorldAndJoints) {
                                               "-180.0000, 0.0000, 0.0000}",
                                         "Actual joints: #{0.0000, 90.0000, -90.0000, 1.2345, -0.0001, 175.0000}"});
   std::string problem;
-  const std::optional<WhereReading> reading = ParseWhere(reply, &problem);
+  const std::optional<WhereReading> reading = ParseWhere(Where::kActual, reply, &problem);
   ASSERT_TRUE(reading.has_value()) << problem;
   EXPECT_EQ(reading->world.x_mm, 350.0);
   EXPECT_EQ(reading->world.y_mm, -1.5);
@@ -191,41 +255,47 @@ TEST(LabProtocolReplies, WhereReadsWorldAndJoints) {
   EXPECT_EQ(reading->world.pitch_deg, 90.0);
   EXPECT_EQ(reading->world.roll_deg, -180.0);
   EXPECT_EQ(reading->joints_deg, (WireJointsDeg{0.0, 90.0, -90.0, 1.2345, -0.0001, 175.0}));
+  // Six significant digits (tests/logi.txt) and six world numbers read too.
+  Reply short_form;
+  short_form.body = {"Commanded location: {1, 2, 3, 4, 5, 6}", "Commanded joints: #{123.456, 2, -3.5, 4, 5, 6}"};
+  const std::optional<WhereReading> other = ParseWhere(Where::kCommanded, short_form, &problem);
+  ASSERT_TRUE(other.has_value()) << problem;
+  EXPECT_EQ(other->joints_deg, (WireJointsDeg{123.456, 2.0, -3.5, 4.0, 5.0, 6.0}));
 }
 
-TEST(LabProtocolReplies, WhereAcceptsSixWorldNumbersAndIgnoresOtherLines) {
-  const Reply reply = ParseReply("w0", {"Press the PAUSE/CONTINUE button to gain robot point of control.",
-                                        "{1, 2, 3, 4, 5, 6}", "#{1e1, +2, -3.5, 4, 5, 6, 0, 0}"});
-  std::string problem;
-  const std::optional<WhereReading> reading = ParseWhere(reply, &problem);
-  ASSERT_TRUE(reading.has_value()) << problem;
-  EXPECT_EQ(reading->world.roll_deg, 6.0);
-  EXPECT_EQ(reading->joints_deg, (WireJointsDeg{10.0, 2.0, -3.5, 4.0, 5.0, 6.0}));
-}
-
-TEST(LabProtocolReplies, GarbledWhereRepliesSayWhatIsWrong) {
-  struct Case {
-    std::vector<std::string> body;
-    std::string problem;
+// A reply counts only when every line is exactly of its grammar: nothing is ignored, edited or guessed.
+TEST(LabProtocolReplies, WhereRepliesOutsideTheGrammarAreRefused) {
+  const std::string world = "End point location: {1.0000, 2.0000, 3.0000, 4.0000, 5.0000, 6.0000, 0.0000, 0.0000}";
+  const std::string joints = "End point joints: #{10.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000}";
+  const std::vector<std::vector<std::string>> bad_bodies = {
+      {world},
+      {joints},
+      {},
+      {"Press the PAUSE/CONTINUE button to gain robot point of control.", world, joints},
+      {world, joints, "extra"},
+      {"Actual location: {1, 2, 3, 4, 5, 6}", joints},  // another position's label
+      {world, "End point joints: #{1e308, 0, 0, 0, 0, 0}"},
+      {world, "End point joints: #{1.2e19, 0, 0, 0, 0, 0}"},
+      {world, "End point joints: #{12345678901234567168.0000, 0, 0, 0, 0, 0}"},
+      {world, "End point joints: #{nan, 0, 0, 0, 0, 0}"},
+      {world, "End point joints: #{10.0000, 0.0000, 0.0000, 0.0000, 0.0000}"},
+      {world, "End point joints: #{10.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000"},
+      {world, "End point joints: #{10.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000} "},
+      {world, "End point joints: #{10.0000,, 0.0000, 0.0000, 0.0000, 0.0000}"},
+      {world, "End point joints: {10.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000}"},
+      {world, "End point joints: #{1 0.0000, 0.0000, 0.0000, 0.0000, 0.0000, 0.0000}"},
   };
-  const Case cases[] = {
-      {{"{1, 2, 3, 4, 5, 6}"}, "no joint angles #{...} in the reply (got '{1, 2, 3, 4, 5, 6}')"},
-      {{"#{1, 2, 3, 4, 5, 6}"}, "no world location {...} in the reply (got '#{1, 2, 3, 4, 5, 6}')"},
-      {{}, "no world location {...} in the reply (got nothing)"},
-      {{"{1, 2, 3, 4, 5, 6", "#{1, 2, 3, 4, 5, 6}"}, "unterminated location constant in '{1, 2, 3, 4, 5, 6'"},
-      {{"{1, 2, 3, 4, 5}", "#{1, 2, 3, 4, 5, 6}"}, "5 numbers where 6 (or 8 with extra axes) belong, in '{1, 2, 3, 4, 5}'"},
-      {{"{1, 2, 3, 4, 5, x}", "#{1, 2, 3, 4, 5, 6}"}, "'x' is not a number, in '{1, 2, 3, 4, 5, x}'"},
-      {{"{1, 2, 3, 4, 5, nan}", "#{1, 2, 3, 4, 5, 6}"}, "'nan' is not a number, in '{1, 2, 3, 4, 5, nan}'"},
-      {{"{1, 2, 3, 4, 5, 6}", "{1, 2, 3, 4, 5, 6}", "#{1, 2, 3, 4, 5, 6}"},
-       "two world locations in one reply ('{1, 2, 3, 4, 5, 6}')"},
-  };
-  for (const Case& c : cases) {
+  for (const std::vector<std::string>& body : bad_bodies) {
     Reply reply;
-    reply.body = c.body;
+    reply.body = body;
     std::string problem;
-    EXPECT_FALSE(ParseWhere(reply, &problem).has_value());
-    EXPECT_EQ(problem, c.problem);
+    EXPECT_FALSE(ParseWhere(Where::kEndPoint, reply, &problem).has_value()) << (body.empty() ? "" : body.back());
+    EXPECT_NE(problem, "");
   }
+  Reply good;
+  good.body = {world, joints};
+  std::string problem;
+  EXPECT_TRUE(ParseWhere(Where::kEndPoint, good, &problem).has_value()) << problem;
 }
 
 TEST(LabProtocolReplies, Speed) {
@@ -233,16 +303,12 @@ TEST(LabProtocolReplies, Speed) {
   Reply reply;
   reply.body = {"Speed: 30"};
   EXPECT_EQ(ParseSpeed(reply, &problem), 30);
-  reply.body = {"speed = 100%"};
-  EXPECT_EQ(ParseSpeed(reply, &problem), 100);
-  reply.body = {"Speed: 0"};
+  for (const char* bad : {"speed = 100%", "Speed: 0", "Speed: 3x", "Velocity 3", "Speed: 030", "Speed: 101"}) {
+    reply.body = {bad};
+    EXPECT_FALSE(ParseSpeed(reply, &problem).has_value()) << bad;
+  }
+  reply.body = {"Speed: 30", "Speed: 40"};
   EXPECT_FALSE(ParseSpeed(reply, &problem).has_value());
-  EXPECT_EQ(problem, "speed is not a whole percentage from 1 to 100 in 'Speed: 0'");
-  reply.body = {"Speed: 3x"};
-  EXPECT_FALSE(ParseSpeed(reply, &problem).has_value());
-  reply.body = {"Velocity 3"};
-  EXPECT_FALSE(ParseSpeed(reply, &problem).has_value());
-  EXPECT_EQ(problem, "no speed in the reply (got 'Velocity 3')");
 }
 
 TEST(LabProtocolReplies, SilentCommandsWithUnexpectedText) {
@@ -277,8 +343,8 @@ TEST(LabProtocolController, WhatTheControllerPrintsTheHostReads) {
   reader.Feed("w4\r\n" + FormatWhereReply(Where::kEndPoint, sent) + "test> ");
   ASSERT_EQ(reader.prompt(), PromptKind::kAsh);
   std::string problem;
-  const std::optional<WhereReading> read = ParseWhere(ParseReply(WhereCommand(Where::kEndPoint), reader.lines()),
-                                                      &problem);
+  const std::optional<WhereReading> read =
+      ParseWhere(Where::kEndPoint, ParseReply(WhereCommand(Where::kEndPoint), reader.lines()), &problem);
   ASSERT_TRUE(read.has_value()) << problem;
   EXPECT_EQ(read->world.x_mm, -12.3457);  // four decimals on the wire
   EXPECT_EQ(read->world.yaw_deg, -180.0);
@@ -298,8 +364,10 @@ TEST(LabProtocolController, CommandLinesSplitAsTheControllerReadsThem) {
 TEST(LabProtocolController, WireNumbers) {
   EXPECT_EQ(ParseWireNumber("1.5"), 1.5);
   EXPECT_EQ(ParseWireNumber("+1.5"), 1.5);
-  EXPECT_EQ(ParseWireNumber("-2e-3"), -0.002);
-  for (const char* bad : {"", "1.5x", "nan", "inf", "0x10", "1,5", "--1", " 1"}) {
+  EXPECT_EQ(ParseWireNumber("-0.002"), -0.002);
+  EXPECT_EQ(ParseWireNumber("9999999.9999999"), 9999999.9999999);
+  for (const char* bad : {"", "1.5x", "nan", "inf", "0x10", "1,5", "--1", " 1", "-2e-3", "1e308", "1.2e19",
+                          "12345678901234567168.0000", "10000000", "1.", ".5", "+", "-"}) {
     EXPECT_FALSE(ParseWireNumber(bad).has_value()) << bad;
   }
 }

@@ -65,6 +65,7 @@ class LabSerial : public ::testing::Test {
     session_options.resync_quiet = milliseconds(20);
     session_options.reconnect_timeout = milliseconds(3000);
     session_options.move_poll_interval = milliseconds(5);
+    session_options.limits = testing::LimitsFor(model_, time_scale_);
     session_ = std::make_unique<ControllerSession>(port_, settings_, session_options);
   }
 
@@ -181,7 +182,7 @@ TEST_F(LabSerial, JointMoveRunsInTimeAndEndsAtTheTarget) {
   JointVector target = kStart;
   target[0] += 60.0 * kRadPerDeg;
   target[3] -= 0.25;
-  const Outcome<Done> accepted = session_->MoveJointsTo(target);
+  const Outcome<Done> accepted = session_->MoveJointsTo(target, testing::SecondsFromNow(5));
   ASSERT_TRUE(accepted.ok()) << accepted.message;
   const Outcome<bool> moving = session_->Moving();
   ASSERT_TRUE(moving.ok());
@@ -199,11 +200,11 @@ TEST_F(LabSerial, RelativeJointMoveAndReady) {
   Connect();
   JointVector delta{};
   delta[4] = -5.0 * kRadPerDeg;
-  ASSERT_TRUE(session_->MoveJointsBy(delta).ok());
+  ASSERT_TRUE(session_->MoveJointsBy(delta, testing::SecondsFromNow(5)).ok());
   JointVector expected = kStart;
   expected[4] += delta[4];
   ExpectJointsNear(WaitFinished().joints_rad, expected, kWireJointTolerance);
-  ASSERT_TRUE(session_->Ready().ok());
+  ASSERT_TRUE(session_->Ready(testing::SecondsFromNow(5)).ok());
   ExpectJointsNear(WaitFinished().joints_rad, JointVector{}, kWireJointTolerance);
 }
 
@@ -214,7 +215,7 @@ TEST_F(LabSerial, StraightLineMoveFollowsTheLine) {
   step.x = 0.010;
   step.z = -0.004;
   ASSERT_TRUE(session_->SetSpeed(5).ok());
-  const Outcome<Done> accepted = session_->MoveStraightBy(step);
+  const Outcome<Done> accepted = session_->MoveStraightBy(step, testing::SecondsFromNow(5));
   ASSERT_TRUE(accepted.ok()) << accepted.message;
   // Wherever the arm is during the motion, the tool is on the segment (the controller follows the line through
   // its inverse kinematics at 2 mm spacing, so between the points it may leave it by a few micrometres).
@@ -240,26 +241,35 @@ TEST_F(LabSerial, StraightLineMoveFollowsTheLine) {
 
 TEST_F(LabSerial, ControllerErrorsAreTyped) {
   Connect();
+  // Beyond joint 2's limit (+-90 deg in the robot file): refused by the session's limits before anything is sent.
   JointVector delta{};
   delta[1] = 200.0 * kRadPerDeg;
-  const Outcome<Done> limit = session_->MoveJointsBy(delta);
+  const int commands_before = emulator_->commands_received();
+  const Outcome<Done> beyond = session_->MoveJointsBy(delta, testing::SecondsFromNow(5));
+  ASSERT_EQ(beyond.status, SessionStatus::kInvalidRequest) << beyond.message;
+  EXPECT_NE(beyond.message.find("joint 2: "), std::string::npos) << beyond.message;
+  EXPECT_EQ(emulator_->commands_received(), commands_before);  // nothing written at all
+  // The controller's own refusal (a limit of its own) is typed.
+  delta[1] = 1.0 * kRadPerDeg;
+  emulator_->FailCommands(1, "Joint 2 limit exceeded", "joint");
+  const Outcome<Done> limit = session_->MoveJointsBy(delta, testing::SecondsFromNow(5));
   ASSERT_EQ(limit.status, SessionStatus::kControllerError) << limit.message;
   ASSERT_TRUE(limit.error.has_value());
   EXPECT_EQ(limit.error->kind, a465::ErrorKind::kJointLimit);
   EXPECT_EQ(limit.error->joint, 2);
-  EXPECT_EQ(limit.message, "the controller refused 'joint 2,200.0000': Joint 2 limit exceeded");
+  EXPECT_EQ(limit.message, "the controller refused 'joint 2,1.0000': Joint 2 limit exceeded");
   ExpectJointsNear(ReadActual().joints_rad, kStart, kWireJointTolerance);
 
   emulator_->SetArmPower(false);
   RigidTransformParameters step;
   step.y = 0.001;
-  const Outcome<Done> power = session_->MoveStraightBy(step);
+  const Outcome<Done> power = session_->MoveStraightBy(step, testing::SecondsFromNow(5));
   ASSERT_EQ(power.status, SessionStatus::kControllerError);
   EXPECT_EQ(power.error->kind, a465::ErrorKind::kArmPowerOff);
   emulator_->SetArmPower(true);
 
   ASSERT_TRUE(session_->SetOnline(false).ok());
-  const Outcome<Done> offline = session_->MoveStraightBy(step);
+  const Outcome<Done> offline = session_->MoveStraightBy(step, testing::SecondsFromNow(5));
   ASSERT_EQ(offline.status, SessionStatus::kControllerError);
   EXPECT_EQ(offline.error->kind, a465::ErrorKind::kNotOnline);
   ASSERT_TRUE(session_->SetOnline(true).ok());
@@ -275,17 +285,25 @@ TEST_F(LabSerial, ControllerErrorsAreTyped) {
   EXPECT_EQ(session_->SetSpeed(0).status, SessionStatus::kInvalidRequest);
   JointVector bad = kStart;
   bad[2] = std::nan("");
-  EXPECT_EQ(session_->MoveJointsTo(bad).status, SessionStatus::kInvalidRequest);
+  EXPECT_EQ(session_->MoveJointsTo(bad, testing::SecondsFromNow(5)).status, SessionStatus::kInvalidRequest);
 }
 
 TEST_F(LabSerial, OutOfReachStraightLine) {
   Connect();
   RigidTransformParameters step;
-  step.x = 2.0;  // far outside the A465's 1 m reach
-  const Outcome<Done> far = session_->MoveStraightBy(step);
+  step.x = 2.0;  // far outside the A465's 1 m reach: longer than a straight-line step may be
+  EXPECT_EQ(session_->MoveStraightBy(step, testing::SecondsFromNow(5)).status, SessionStatus::kInvalidRequest);
+  // Within the step limit, out of reach from a posture at the edge of the workspace: the controller says so.
+  const Outcome<Done> stretched = session_->MoveJointsTo(JointVector{0.2, 0.0, 0.0, 0.3, 0.8, -0.5},
+                                                          testing::SecondsFromNow(5));
+  ASSERT_TRUE(stretched.ok()) << stretched.message;
+  WaitFinished();
+  step.x = 0.0;
+  step.z = 0.04;
+  const Outcome<Done> far = session_->MoveStraightBy(step, testing::SecondsFromNow(5));
   ASSERT_EQ(far.status, SessionStatus::kControllerError) << far.message;
   EXPECT_EQ(far.error->kind, a465::ErrorKind::kOutOfReach);
-  ExpectJointsNear(ReadActual().joints_rad, kStart, kWireJointTolerance);
+  ExpectJointsNear(ReadActual().joints_rad, JointVector{0.2, 0.0, 0.0, 0.3, 0.8, -0.5}, kWireJointTolerance);
 }
 
 // ---- Faults on the line ----------------------------------------------------------------------------------------
@@ -315,7 +333,7 @@ TEST_F(LabSerial, LostMoveAnswerIsNotExecutedTwice) {
   emulator_->DropReplies(1, "joint");
   JointVector delta{};
   delta[0] = 3.0 * kRadPerDeg;
-  const Outcome<Done> accepted = session_->MoveJointsBy(delta);
+  const Outcome<Done> accepted = session_->MoveJointsBy(delta, testing::SecondsFromNow(5));
   ASSERT_TRUE(accepted.ok()) << accepted.message;
   JointVector expected = kStart;
   expected[0] += delta[0];
@@ -324,7 +342,7 @@ TEST_F(LabSerial, LostMoveAnswerIsNotExecutedTwice) {
 
   // The command itself is lost: the end point shows it did not run, so it is sent again, once.
   emulator_->LoseCommands(1, "joint");
-  const Outcome<Done> resent = session_->MoveJointsBy(delta);
+  const Outcome<Done> resent = session_->MoveJointsBy(delta, testing::SecondsFromNow(5));
   ASSERT_TRUE(resent.ok()) << resent.message;
   expected[0] += delta[0];
   ExpectJointsNear(WaitFinished().joints_rad, expected, kWireJointTolerance);
@@ -335,7 +353,7 @@ TEST_F(LabSerial, LostMoveAnswerIsNotExecutedTwice) {
   emulator_->DropReplies(1, "moves");
   RigidTransformParameters step;
   step.y = 0.002;
-  ASSERT_TRUE(session_->MoveStraightBy(step).ok());
+  ASSERT_TRUE(session_->MoveStraightBy(step, testing::SecondsFromNow(5)).ok());
   EXPECT_NEAR(WaitFinished().world.y, before.world.y + step.y, 2 * kWireLengthTolerance);
   EXPECT_EQ(arm_->finished().size(), 3u);
 }
@@ -356,7 +374,8 @@ TEST_F(LabSerial, SurvivesNoiseBytes) {
   emulator_->InjectNoise(40);
   ExpectJointsNear(ReadActual().joints_rad, kStart, kWireJointTolerance);
   EXPECT_EQ(session_->counters().noise_bytes, 40);
-  // Printable noise cannot be told from text: the reply may read wrong, and is then read again.
+  // Printable noise cannot be told from text: the reply then fits no grammar (not even its echo), and is read
+  // again.
   for (int round = 0; round < 5; ++round) {
     emulator_->InjectNoise(12, true);
     const Outcome<ControllerPosition> read = session_->Read(a465::Where::kActual);
@@ -369,7 +388,7 @@ TEST_F(LabSerial, ReconnectsAfterADisconnect) {
   Connect();
   JointVector delta{};
   delta[5] = 2.0 * kRadPerDeg;
-  ASSERT_TRUE(session_->MoveJointsBy(delta).ok());
+  ASSERT_TRUE(session_->MoveJointsBy(delta, testing::SecondsFromNow(5)).ok());
   JointVector expected = kStart;
   expected[5] += delta[5];
   WaitFinished();
@@ -391,7 +410,7 @@ TEST_F(LabSerial, MoveTimeoutThenFinish) {
   ASSERT_TRUE(session_->SetSpeed(10).ok());
   JointVector delta{};
   delta[0] = 20.0 * kRadPerDeg;  // 1.1 s emulated, 0.56 s real
-  ASSERT_TRUE(session_->MoveJointsBy(delta).ok());
+  ASSERT_TRUE(session_->MoveJointsBy(delta, testing::SecondsFromNow(5)).ok());
   const Outcome<ControllerPosition> early = session_->WaitUntilFinished(milliseconds(20));
   EXPECT_EQ(early.status, SessionStatus::kTimeout);
   EXPECT_EQ(early.message, "the motion did not finish within 20 ms");

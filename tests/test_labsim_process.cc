@@ -43,6 +43,8 @@
 #include "rmc_lcm/displacement_reading_t.hpp"
 #include "rmc_lcm/heartbeat_t.hpp"
 #include "rmc_lcm/joint_state_t.hpp"
+#include "rmc/lab/move_auth.h"
+#include "rmc_lcm/bridge_session_t.hpp"
 #include "rmc_lcm/move_command_t.hpp"
 #include "rmc_lcm/move_status_t.hpp"
 #include "lab_fixtures.h"
@@ -138,6 +140,7 @@ class LabsimProcess : public ::testing::Test {
     Collect<rmc_lcm::heartbeat_t>(channels::kHeartbeat, &heartbeats_);
     Collect<rmc_lcm::joint_state_t>(channels::kJointState, &joint_states_);
     Collect<MoveStatus>(channels::kMoveStatus, &statuses_);
+    Collect<rmc_lcm::bridge_session_t>(channels::kBridgeSession, &sessions_);
 
     // The lab's files, the operator in manual mode, emulated time 20 times faster.
     std::ofstream labsim(directory_.File("labsim.yaml"));
@@ -152,10 +155,15 @@ class LabsimProcess : public ::testing::Test {
            << "heartbeat_period_s: 0.2\n"
            << "truth_file: " << directory_.File("truth.csv") << "\n"
            << "operator: {mode: manual}\n";
+    WriteNewAuthKey(directory_.File("bridge.key"));
+    key_ = LoadAuthKey(directory_.File("bridge.key"));
     std::ofstream bridge(directory_.File("bridge.yaml"));
     bridge << "schema: rmc-a465-bridge/1\n"
            << "serial: {device: " << directory_.File("tty") << "}\n"
            << "controller: {reply_timeout_s: 0.5, move_timeout_s: 20}\n"
+           << "robot: " << kSource << "/config/robots/crs_a465.yaml\n"
+           << "limits: {max_joint_speed_deg_s: [3600, 3600, 3600, 3420, 3460, 3420]}\n"
+           << "auth: {key_file: " << directory_.File("bridge.key") << ", sender: test}\n"
            << "lcm_url: \"" << url_ << "\"\n"
            << "joint_state_period_s: 0.05\nheartbeat_period_s: 0.2\nreconnect_period_s: 0.2\n";
   }
@@ -204,7 +212,8 @@ class LabsimProcess : public ::testing::Test {
   }
 
   testing::TempDirectory directory_{{"labsim.yaml", "bridge.yaml", "tty", "tty.new", "truth.csv", "labsim.txt",
-                                     "bridge.txt"}};
+                                     "bridge.txt", "bridge.key"}};
+  AuthKey key_{};
   std::string url_;
   std::unique_ptr<lcm::LCM> lcm_;
   std::vector<std::unique_ptr<LcmSubscription>> subscriptions_;
@@ -214,6 +223,7 @@ class LabsimProcess : public ::testing::Test {
   std::vector<rmc_lcm::heartbeat_t> heartbeats_;
   std::vector<rmc_lcm::joint_state_t> joint_states_;
   std::vector<MoveStatus> statuses_;
+  std::vector<rmc_lcm::bridge_session_t> sessions_;
   std::vector<std::string> errors_;
   int64_t control_id_ = 0;
 };
@@ -246,6 +256,9 @@ TEST_F(LabsimProcess, AStepThroughTheBridgeShowsTheGraduationOfThatPose) {
   move.schema_version = Move::SCHEMA_VERSION;
   move.command_id = 1;
   move.sender = "test";
+  ASSERT_TRUE(WaitFor([&] { return !sessions_.empty(); }, milliseconds(5000))) << Logs();
+  move.bridge_session = sessions_.back().session_id;
+  move.sender_session = 1;
   move.kind = Move::KIND_STRAIGHT_RELATIVE;
   move.num_joints = 0;
   for (int i = 0; i < 3; ++i) {
@@ -259,6 +272,10 @@ TEST_F(LabsimProcess, AStepThroughTheBridgeShowsTheGraduationOfThatPose) {
     return false;
   };
   for (int attempt = 0; attempt < 20 && !finished(); ++attempt) {
+    move.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                     std::chrono::system_clock::now().time_since_epoch())
+                     .count();
+    SignMoveCommand(move, key_);
     lcm_->publish(channels::kMoveCommand, &move);  // a repeated id is answered, never executed twice
     WaitFor(finished, milliseconds(1000));
   }

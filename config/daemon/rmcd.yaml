@@ -13,6 +13,8 @@ lcm_url: "udpm://239.255.76.67:7667?ttl=0&recv_buf_size=4194304"
 # Campaigns go into OUTPUT_DIR/<campaign name>/ (the unit file's StateDirectory).
 output_dir: /var/lib/rmcd/campaigns
 bridge_source: a465-bridge
+# The key a465-bridge reads too (its auth.key_file): every move rmcd sends is signed with it.
+bridge_key_file: /etc/rmc/bridge.key
 # 0: the controller's own speed.
 move_speed_percent: 20
 safety:

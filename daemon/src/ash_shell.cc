@@ -100,6 +100,12 @@ std::string AshShell::ExecuteAsh(const a465::CommandLine& command, double now_s)
   if (verb == "w2" || verb == "wact") return Where(a465::Where::kActual);
   if (verb == "w4" || verb == "wend") return Where(a465::Where::kEndPoint);
   if (verb == "robotver") return a465::FormatVersionReply();
+  if (verb == "halt") {
+    // Assumed: the shell's halt stops the motion under way where the set point is, and drops what was queued.
+    if (!args.empty()) return Error(ErrorKind::kBadArguments);
+    Halt();
+    return "";
+  }
   if (verb == "exit") {
     mode_ = Mode::kExitQuestion;
     return "";
@@ -252,6 +258,14 @@ void AshShell::Advance(double now_s) {
     const std::size_t k = std::min(static_cast<std::size_t>(position), segment.waypoints.size() - 2);
     set_point_ = LerpJoints(segment.waypoints[k], segment.waypoints[k + 1], position - static_cast<double>(k));
   }
+}
+
+void AshShell::Halt() {
+  if (segments_.empty()) return;
+  commanded_rest_ = set_point_;
+  actual_rest_ = arm_.Settle(commanded_rest_);
+  finished_.push_back(actual_rest_);
+  segments_.clear();
 }
 
 std::vector<JointVector> AshShell::TakeFinished() {

@@ -60,6 +60,8 @@ class AshShell {
   // The reply of a motion command: checks power and limits, then queues the motion. `path` starts at EndPoint().
   std::string StartMotion(std::vector<JointVector> path, bool straight, double now_s);
   std::string Where(a465::Where where) const;
+  // Stops the running motion at its set point and drops the queued ones (after Advance to the time of the halt).
+  void Halt();
   std::string Error(a465::ErrorKind kind, int joint = 0) const;
   a465::WireJointsDeg Wire(const JointVector& q) const { return options_.joints.ToWire(q); }
 

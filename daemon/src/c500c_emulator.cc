@@ -14,6 +14,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <deque>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <random>
@@ -100,7 +101,11 @@ struct C500cEmulator::State {
   std::chrono::milliseconds reply_delay{0};
   Fault fail;
   std::string failure_code;
+  Fault corrupt;
+  std::function<std::string(const std::string&)> corruption;
+  std::vector<std::string> lines_received;
   std::optional<std::chrono::milliseconds> disconnect_request;
+  std::string unasked;  // SendUnasked's bytes, for the thread to queue
   int commands = 0;
   bool connected = false;
   std::string slave_path;
@@ -231,11 +236,13 @@ void C500cEmulator::State::CompleteLine() {
     std::lock_guard<std::mutex> lock(mutex);
     if (lose.Takes(verb)) return;
     ++commands;
+    if (lines_received.size() < 100000) lines_received.push_back(command);
     // The echo is the terminal's: it comes at once, whatever becomes of the reply. Echoed as a whole line, which
     // over a pseudo-terminal the host cannot tell from a byte-by-byte echo.
     if (options.echo) Queue(command + std::string(a465::kLineEnd));
     reply = fail.Takes(verb) ? shell.ErrorReply(failure_code) : shell.Execute(command, EmulatedNow());
     if (drop.Takes(verb)) return;
+    if (corrupt.Takes(verb) && corruption) reply = corruption(reply);
     if (noise_bytes > 0) {
       reply = NoiseBytes(noise_bytes, noise_printable) + reply;
       noise_bytes = 0;
@@ -250,11 +257,14 @@ void C500cEmulator::State::CompleteLine() {
 void C500cEmulator::State::Run() {
   while (true) {
     std::optional<std::chrono::milliseconds> disconnect;
+    std::string unasked_now;
     {
       std::lock_guard<std::mutex> lock(mutex);
       if (stop) break;
       disconnect.swap(disconnect_request);
+      unasked_now.swap(unasked);
     }
+    if (!unasked_now.empty()) Queue(std::move(unasked_now));
     Clock::time_point now = Clock::now();
     if (disconnect) {
       CloseTerminal();
@@ -374,6 +384,23 @@ void C500cEmulator::FailCommands(int count, const std::string& code, const std::
   state_->failure_code = code;
 }
 
+void C500cEmulator::CorruptReplies(int count, std::function<std::string(const std::string&)> transform,
+                                   const std::string& verb) {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  state_->corrupt = Fault{count, verb};
+  state_->corruption = std::move(transform);
+}
+
+void C500cEmulator::SendUnasked(const std::string& bytes) {
+  {
+    std::lock_guard<std::mutex> lock(state_->mutex);
+    state_->unasked += bytes;
+    if (state_->unasked.size() > kMaxPendingOutput) state_->unasked.resize(kMaxPendingOutput);
+  }
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const ssize_t written = ::write(state_->wake_fd, &one, sizeof(one));
+}
+
 void C500cEmulator::SetArmPower(bool on) {
   std::lock_guard<std::mutex> lock(state_->mutex);
   state_->shell.set_arm_power(on);
@@ -407,7 +434,7 @@ std::string C500cEmulator::Jog(const JointVector& target_rad) {
       // From the end of what is queued, so that successive jogs do not accumulate the wire's rounding.
       const double delta_deg = convention.ToWire(target_rad)[j] - convention.ToWire(shell.EndPoint())[j];
       if (std::abs(delta_deg) < 0.00005) continue;
-      std::string line = a465::JointCommand(j + 1, delta_deg);
+      std::string line = a465::JointCommand(j + 1, delta_deg).value_or("joint");
       while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) line.pop_back();
       const std::string reply = shell.Execute(line, now);
       if (reply != shell.Prompt()) problem = reply.substr(0, reply.size() - shell.Prompt().size());
@@ -429,6 +456,11 @@ bool C500cEmulator::moving() const {
   std::lock_guard<std::mutex> lock(state_->mutex);
   state_->shell.Advance(state_->EmulatedNow());
   return state_->shell.moving();
+}
+
+std::vector<std::string> C500cEmulator::lines_received() const {
+  std::lock_guard<std::mutex> lock(state_->mutex);
+  return state_->lines_received;
 }
 
 int C500cEmulator::commands_received() const {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <thread>
 
+#include "rmc/lab/a465_protocol.h"
+
 namespace rmc::lab {
 
 namespace {
@@ -17,9 +19,22 @@ constexpr double kSmallestStepDeg = 0.00005;
 // What the controller receives of a number written with four decimals.
 double AsWritten(double value) { return std::round(value * 1e4) / 1e4; }
 
-milliseconds Left(Clock::time_point deadline) {
-  const auto left = std::chrono::duration_cast<milliseconds>(deadline - Clock::now());
+milliseconds Left(Clock::time_point now, Clock::time_point deadline) {
+  const auto left = std::chrono::duration_cast<milliseconds>(deadline - now);
   return left.count() > 0 ? left : milliseconds(0);
+}
+
+class SteadyClock final : public SessionClock {
+ public:
+  Clock::time_point Now() override { return Clock::now(); }
+  void SleepFor(milliseconds duration) override { std::this_thread::sleep_for(duration); }
+};
+
+Outcome<Done> ExpiredOutcome(const std::string& what) {
+  Outcome<Done> out;
+  out.status = SessionStatus::kExpired;
+  out.message = what + ": its deadline passed before it was sent; nothing was sent";
+  return out;
 }
 
 std::string Quoted(const std::string& command) {
@@ -80,7 +95,22 @@ bool Unclear(const Outcome<T>& outcome) {
   return outcome.status == SessionStatus::kTimeout || outcome.status == SessionStatus::kGarbled;
 }
 
+SessionStatus FromLink(SerialLink::Status status) {
+  switch (status) {
+    case SerialLink::Status::kOk: return SessionStatus::kOk;
+    case SerialLink::Status::kTimeout: return SessionStatus::kTimeout;
+    case SerialLink::Status::kDisconnected: return SessionStatus::kDisconnected;
+    case SerialLink::Status::kCancelled: return SessionStatus::kCancelled;
+  }
+  return SessionStatus::kDisconnected;
+}
+
 }  // namespace
+
+SessionClock& SteadySessionClock() {
+  static SteadyClock clock;
+  return clock;
+}
 
 const char* SessionStatusName(SessionStatus status) {
   switch (status) {
@@ -90,6 +120,8 @@ const char* SessionStatusName(SessionStatus status) {
     case SessionStatus::kGarbled: return "garbled reply";
     case SessionStatus::kDisconnected: return "disconnected";
     case SessionStatus::kInvalidRequest: return "invalid request";
+    case SessionStatus::kExpired: return "deadline passed";
+    case SessionStatus::kCancelled: return "cancelled";
   }
   return "unknown";
 }
@@ -110,11 +142,14 @@ std::string SessionOptions::Check() const {
   if (reconnect_timeout.count() < 0) return "reconnect_timeout: must not be negative";
   const std::string convention = joints.Check();
   if (!convention.empty()) return "joints: " + convention;
+  const std::string motion = limits.Check();
+  if (!motion.empty()) return "limits: " + motion;
   return "";
 }
 
-ControllerSession::ControllerSession(SerialPort& port, SerialSettings serial, SessionOptions options)
-    : port_(port), serial_(std::move(serial)), options_(std::move(options)) {
+ControllerSession::ControllerSession(SerialLink& port, SerialSettings serial, SessionOptions options,
+                                     SessionClock& clock)
+    : port_(port), serial_(std::move(serial)), options_(std::move(options)), clock_(clock), guard_(options_.limits) {
   const std::string problem = options_.Check();
   if (!problem.empty()) throw std::invalid_argument("controller session options: " + problem);
   prompt_ = options_.prompt.empty() ? a465::AshPrompt(options_.app) : options_.prompt;
@@ -143,7 +178,9 @@ Outcome<std::string> ControllerSession::Connect() {
 
 Outcome<std::string> ControllerSession::Reconnect() {
   ++counters_.reconnects;
-  const auto deadline = Clock::now() + options_.reconnect_timeout;
+  // The arm may have been jogged while the line was down: nothing read before counts.
+  guard_.Reset();
+  const auto deadline = clock_.Now() + options_.reconnect_timeout;
   std::string last_problem;
   while (true) {
     try {
@@ -152,12 +189,13 @@ Outcome<std::string> ControllerSession::Reconnect() {
     } catch (const SerialError& error) {
       last_problem = error.what();
     }
-    if (Clock::now() >= deadline) {
+    if (port_.cancelled()) return Failure<std::string>(SessionStatus::kCancelled, "cancelled");
+    if (clock_.Now() >= deadline) {
       return Failure<std::string>(SessionStatus::kDisconnected,
                                   "could not reopen within " + std::to_string(options_.reconnect_timeout.count()) +
                                       " ms: " + last_problem);
     }
-    std::this_thread::sleep_for(milliseconds(50));
+    clock_.SleepFor(milliseconds(50));
   }
   return Connect();
 }
@@ -167,38 +205,49 @@ Outcome<std::string> ControllerSession::Reconnect() {
 namespace {
 
 // Reads into `reader` until a prompt ends what arrived, or the deadline.
-SerialPort::Status ReadUntilPrompt(SerialPort& port, a465::ReplyReader& reader, Clock::time_point deadline,
-                                   std::string* problem) {
+SerialLink::Status ReadUntilPrompt(SerialLink& port, SessionClock& clock, a465::ReplyReader& reader,
+                                   Clock::time_point deadline, std::string* problem) {
   while (reader.prompt() == a465::PromptKind::kNone) {
-    const milliseconds left = Left(deadline);
-    if (left.count() == 0) return SerialPort::Status::kTimeout;
-    SerialPort::ReadResult result = port.Read(left);
-    if (result.status == SerialPort::Status::kDisconnected) {
-      *problem = result.problem;
+    const milliseconds left = Left(clock.Now(), deadline);
+    if (left.count() == 0) return SerialLink::Status::kTimeout;
+    SerialLink::ReadResult result = port.Read(left);
+    if (result.status == SerialLink::Status::kDisconnected || result.status == SerialLink::Status::kCancelled) {
+      *problem = result.status == SerialLink::Status::kCancelled ? "cancelled" : result.problem;
       return result.status;
     }
-    if (result.status == SerialPort::Status::kOk) reader.Feed(result.bytes);
+    if (result.status == SerialLink::Status::kOk) reader.Feed(result.bytes);
   }
-  return SerialPort::Status::kOk;
+  return SerialLink::Status::kOk;
 }
 
 }  // namespace
+
+SerialLink::Status ControllerSession::WriteLine(const std::string& bytes, std::string* problem) {
+  std::string refused;
+  if (!a465::CheckCommandLine(bytes, &refused)) {
+    ++counters_.refused_lines;
+    *problem = "refused to write a command outside the protocol's grammar (" + refused + ")";
+    return SerialLink::Status::kDisconnected;  // Exchange checks the gate first; only Resync's lines reach here
+  }
+  last_sent_ = clock_.Now();
+  return port_.Write(bytes, options_.write_timeout, problem);
+}
 
 bool ControllerSession::Resync() {
   ++counters_.resyncs;
   std::string problem;
   for (int round = 0; round < 3 * options_.attempts; ++round) {
     counters_.stale_bytes += static_cast<long>(port_.DiscardInput());
-    if (port_.Write(a465::WakeCommand(), options_.write_timeout, &problem) != SerialPort::Status::kOk) return false;
+    if (WriteLine(a465::WakeCommand(), &problem) != SerialLink::Status::kOk) return false;
     a465::ReplyReader reader(prompt_);
-    const SerialPort::Status status =
-        ReadUntilPrompt(port_, reader, Clock::now() + options_.reply_timeout, &problem);
-    if (status == SerialPort::Status::kDisconnected) return false;
-    if (status == SerialPort::Status::kTimeout) continue;
+    const SerialLink::Status status =
+        ReadUntilPrompt(port_, clock_, reader, clock_.Now() + options_.reply_timeout, &problem);
+    if (status == SerialLink::Status::kDisconnected || status == SerialLink::Status::kCancelled) return false;
+    if (status == SerialLink::Status::kTimeout) continue;
     // A late reply still on its way would end in a prompt too: only a quiet line is in step.
-    const SerialPort::ReadResult more = port_.Read(options_.resync_quiet);
-    if (more.status == SerialPort::Status::kDisconnected) return false;
-    if (more.status == SerialPort::Status::kOk) {
+    const SerialLink::ReadResult more = port_.Read(options_.resync_quiet);
+    if (more.status == SerialLink::Status::kDisconnected || more.status == SerialLink::Status::kCancelled) return false;
+    if (more.status == SerialLink::Status::kOk) {
       counters_.stale_bytes += static_cast<long>(more.bytes.size());
       continue;
     }
@@ -207,10 +256,10 @@ bool ControllerSession::Resync() {
         return true;
       case a465::PromptKind::kCros:
         // The controller is at the system shell (restarted, or ash was left): start the application shell.
-        port_.Write(a465::StartAshCommand(options_.app), options_.write_timeout, &problem);
+        WriteLine(a465::StartAshCommand(options_.app), &problem);
         break;
       case a465::PromptKind::kExitQuestion:
-        port_.Write("n" + std::string(a465::kCommandEnd), options_.write_timeout, &problem);
+        WriteLine(a465::AnswerExitQuestion(false), &problem);
         break;
       case a465::PromptKind::kNone:
         break;
@@ -220,31 +269,49 @@ bool ControllerSession::Resync() {
 }
 
 Outcome<a465::Reply> ControllerSession::Exchange(const std::string& command) {
+  Outcome<a465::Reply> out = ExchangeOnce(command);
+  if (out.status != SessionStatus::kCancelled && out.status != SessionStatus::kInvalidRequest) {
+    Observe(!out.ok(), out.message);
+  }
+  return out;
+}
+
+Outcome<a465::Reply> ControllerSession::ExchangeOnce(const std::string& command) {
   ++counters_.commands;
   if (!port_.is_open()) return Failure<a465::Reply>(SessionStatus::kDisconnected, "serial port is not open");
+  std::string refused;
+  if (!a465::CheckCommandLine(command, &refused)) {
+    ++counters_.refused_lines;
+    return Failure<a465::Reply>(SessionStatus::kInvalidRequest,
+                                "refused to write a command outside the protocol's grammar (" + refused + ")");
+  }
   counters_.stale_bytes += static_cast<long>(port_.DiscardInput());
   std::string problem;
-  const SerialPort::Status written = port_.Write(command, options_.write_timeout, &problem);
-  if (written == SerialPort::Status::kDisconnected) {
-    return Failure<a465::Reply>(SessionStatus::kDisconnected, problem);
+  const SerialLink::Status written = WriteLine(command, &problem);
+  if (written == SerialLink::Status::kDisconnected || written == SerialLink::Status::kCancelled) {
+    return Failure<a465::Reply>(FromLink(written), problem);
   }
   a465::ReplyReader reader(prompt_);
-  SerialPort::Status status = written;
-  const auto deadline = Clock::now() + options_.reply_timeout;
-  while (status == SerialPort::Status::kOk) {
-    status = ReadUntilPrompt(port_, reader, deadline, &problem);
-    if (status != SerialPort::Status::kOk || !options_.expect_echo || a465::FindEcho(command, reader.lines()) >= 0 ||
+  SerialLink::Status status = written;
+  const auto deadline = clock_.Now() + options_.reply_timeout;
+  while (status == SerialLink::Status::kOk) {
+    status = ReadUntilPrompt(port_, clock_, reader, deadline, &problem);
+    if (status != SerialLink::Status::kOk || !options_.expect_echo || a465::FindEcho(command, reader.lines()) >= 0 ||
         reader.prompt() != a465::PromptKind::kAsh) {
       break;
     }
     // A prompt before this command's echo ends a late reply to an earlier command: not this answer.
     ++counters_.stale_replies;
     counters_.noise_bytes += static_cast<long>(reader.noise_bytes());
+    counters_.overflow_bytes += static_cast<long>(reader.overflow_bytes());
     reader.Clear();
   }
   counters_.noise_bytes += static_cast<long>(reader.noise_bytes());
-  if (status == SerialPort::Status::kDisconnected) return Failure<a465::Reply>(SessionStatus::kDisconnected, problem);
-  if (status == SerialPort::Status::kTimeout) {
+  counters_.overflow_bytes += static_cast<long>(reader.overflow_bytes());
+  if (status == SerialLink::Status::kDisconnected || status == SerialLink::Status::kCancelled) {
+    return Failure<a465::Reply>(FromLink(status), problem);
+  }
+  if (status == SerialLink::Status::kTimeout) {
     ++counters_.timeouts;
     const std::string what = "no reply to " + Quoted(command) + " within " +
                              std::to_string(options_.reply_timeout.count()) + " ms";
@@ -259,7 +326,20 @@ Outcome<a465::Reply> ControllerSession::Exchange(const std::string& command) {
                                                              " outside the application shell (prompt '" +
                                                              reader.partial_line() + "'); ash started again");
   }
+  if (!reader.clean()) {
+    // A reply with a byte that is not text, or a line too long, is not read at all: a number with a byte taken out
+    // of it is another number.
+    ++counters_.garbled;
+    return Failure<a465::Reply>(SessionStatus::kGarbled,
+                                "the reply to " + Quoted(command) + " held " + std::to_string(reader.noise_bytes()) +
+                                    " byte(s) that are not text and " + std::to_string(reader.overflow_bytes()) +
+                                    " byte(s) of over-long lines; not read");
+  }
   Outcome<a465::Reply> out = Success(a465::ParseReply(command, reader.lines()));
+  if (!out.value.problem.empty()) {
+    ++counters_.garbled;
+    return Failure<a465::Reply>(SessionStatus::kGarbled, "reply to " + Quoted(command) + ": " + out.value.problem);
+  }
   if (out.value.error) {
     out.status = SessionStatus::kControllerError;
     out.error = out.value.error;
@@ -280,6 +360,7 @@ Outcome<T> ControllerSession::Query(const std::string& command, Parse parse) {
       if (value) return Success(std::move(*value));
       ++counters_.garbled;
       last = Failure<T>(SessionStatus::kGarbled, "reply to " + Quoted(command) + ": " + problem);
+      Observe(true, last.message);
       continue;
     }
     last = Failed<T>(reply);
@@ -302,8 +383,17 @@ Outcome<Done> ControllerSession::Silent(const std::string& command) {
 // ---- Queries ---------------------------------------------------------------------------------------------------
 
 Outcome<a465::WhereReading> ControllerSession::ReadWire(a465::Where where) {
-  return Query<a465::WhereReading>(a465::WhereCommand(where), [](const a465::Reply& reply, std::string* problem) {
-    return a465::ParseWhere(reply, problem);
+  return Query<a465::WhereReading>(a465::WhereCommand(where), [&](const a465::Reply& reply, std::string* problem) {
+    std::optional<a465::WhereReading> reading = a465::ParseWhere(where, reply, problem);
+    if (!reading) return reading;
+    const std::string implausible =
+        guard_.Check(where, options_.joints.ToModel(reading->joints_deg), last_sent_, clock_.Now());
+    if (!implausible.empty()) {
+      ++counters_.implausible;
+      *problem = "not believed: " + implausible;
+      return std::optional<a465::WhereReading>();
+    }
+    return reading;
   });
 }
 
@@ -340,7 +430,7 @@ Outcome<Done> ControllerSession::SetOnline(bool on) {
 bool ControllerSession::SameJoints(const a465::WireJointsDeg& a, const a465::WireJointsDeg& b,
                                    double tolerance_deg) const {
   for (int i = 0; i < a465::kNumJoints; ++i) {
-    if (std::abs(a[i] - b[i]) > tolerance_deg) return false;
+    if (!(std::abs(a[i] - b[i]) <= tolerance_deg)) return false;
   }
   return true;
 }
@@ -355,11 +445,27 @@ Outcome<bool> ControllerSession::Moving() {
 
 // ---- Motions ---------------------------------------------------------------------------------------------------
 
-Outcome<Done> ControllerSession::JointStep(int joint_index, double delta_deg, a465::WireJointsDeg* end_point_deg) {
-  const std::string command = a465::JointCommand(joint_index + 1, delta_deg);
+Outcome<Done> ControllerSession::JointStep(int joint_index, double delta_deg, a465::WireJointsDeg* end_point_deg,
+                                          TimePoint deadline) {
+  const std::optional<std::string> built = a465::JointCommand(joint_index + 1, delta_deg);
+  if (!built) {
+    return Failure<Done>(SessionStatus::kInvalidRequest, "joint " + std::to_string(joint_index + 1) +
+                                                             ": the increment cannot be written on the wire");
+  }
+  const std::string& command = *built;
   a465::WireJointsDeg expected = *end_point_deg;
   expected[joint_index] += AsWritten(delta_deg);
+  JointVector step_rad{};
+  step_rad[joint_index] = std::abs(delta_deg) * 3.14159265358979323846 / 180.0;
   for (int attempt = 0; attempt < 2; ++attempt) {
+    // Never sent at or after the deadline, a retry included. After a first attempt the end point said it was not
+    // executed; still, it was written once: not "nothing sent".
+    if (Expired(deadline)) {
+      if (attempt == 0) return Failure<Done>(SessionStatus::kExpired, Quoted(command) + ": deadline passed");
+      return Failure<Done>(SessionStatus::kTimeout, Quoted(command) + " was not executed (by the end point), and the "
+                                                                      "deadline passed before it could be sent again");
+    }
+    guard_.Commanded(step_rad);
     const Outcome<Done> sent = Silent(command);
     if (sent.ok()) {
       *end_point_deg = expected;
@@ -382,39 +488,77 @@ Outcome<Done> ControllerSession::JointStep(int joint_index, double delta_deg, a4
   return Failure<Done>(SessionStatus::kTimeout, Quoted(command) + " was not executed after two attempts");
 }
 
-Outcome<Done> ControllerSession::MoveJoints(bool relative, const JointVector& values_rad) {
+Outcome<Done> ControllerSession::MoveJoints(bool relative, const JointVector& values_rad, TimePoint deadline) {
+  const char* what = relative ? "joint increment" : "joint target";
   if (!AllFinite(values_rad.data(), a465::kNumJoints)) {
-    return Failure<Done>(SessionStatus::kInvalidRequest,
-                         std::string(relative ? "joint increment" : "joint target") + " is not finite");
+    return Failure<Done>(SessionStatus::kInvalidRequest, std::string(what) + " is not finite");
   }
+  // What can be checked without the arm, before anything is written: an absolute target within the limits, a
+  // relative step within the largest step.
+  const std::string alone = relative ? options_.limits.CheckStep(JointVector{}, values_rad)
+                                     : options_.limits.CheckTarget(values_rad);
+  if (!alone.empty()) return Failure<Done>(SessionStatus::kInvalidRequest, std::string(what) + ": " + alone);
+  if (Expired(deadline)) return ExpiredOutcome(what);
   const Outcome<a465::WhereReading> end = ReadWire(a465::Where::kEndPoint);
   if (!end.ok()) return Failed<Done>(end);
   a465::WireJointsDeg end_point = end.value.joints_deg;
-  const a465::WireJointsDeg target = options_.joints.ToWire(values_rad);
+  const JointVector from_rad = options_.joints.ToModel(end_point);
+  JointVector target_rad = values_rad;
+  if (relative) {
+    for (int i = 0; i < a465::kNumJoints; ++i) target_rad[i] = from_rad[i] + values_rad[i];
+  }
+  // The whole target is checked before the first line is written: a move is sent whole or not at all.
+  std::string refused = options_.limits.CheckTarget(target_rad);
+  if (refused.empty()) refused = options_.limits.CheckStep(from_rad, target_rad);
+  if (!refused.empty()) return Failure<Done>(SessionStatus::kInvalidRequest, std::string(what) + ": " + refused);
+  const a465::WireJointsDeg target = options_.joints.ToWire(target_rad);
+  bool sent_any = false;
   for (int i = 0; i < a465::kNumJoints; ++i) {
-    const double delta_deg =
-        relative ? options_.joints.IncrementToWireDeg(i, values_rad[i]) : target[i] - end_point[i];
+    const double delta_deg = target[i] - end_point[i];
     if (std::abs(delta_deg) < kSmallestStepDeg) continue;
-    const Outcome<Done> step = JointStep(i, delta_deg, &end_point);
+    if (Expired(deadline)) {
+      if (!sent_any) return ExpiredOutcome(what);
+      return Failure<Done>(SessionStatus::kTimeout, std::string(what) + ": the deadline passed after joint " +
+                                                        std::to_string(i) + "; executed in part");
+    }
+    const Outcome<Done> step = JointStep(i, delta_deg, &end_point, deadline);
+    if (step.status == SessionStatus::kExpired && sent_any) {
+      return Failure<Done>(SessionStatus::kTimeout, step.message + "; executed in part");
+    }
     if (!step.ok()) return step;
+    sent_any = true;
   }
   return Success(Done{});
 }
 
-Outcome<Done> ControllerSession::MoveJointsBy(const JointVector& delta_rad) { return MoveJoints(true, delta_rad); }
+Outcome<Done> ControllerSession::MoveJointsBy(const JointVector& delta_rad, TimePoint deadline) {
+  return MoveJoints(true, delta_rad, deadline);
+}
 
-Outcome<Done> ControllerSession::MoveJointsTo(const JointVector& target_rad) { return MoveJoints(false, target_rad); }
+Outcome<Done> ControllerSession::MoveJointsTo(const JointVector& target_rad, TimePoint deadline) {
+  return MoveJoints(false, target_rad, deadline);
+}
 
-Outcome<Done> ControllerSession::MoveStraightBy(const RigidTransformParameters& delta) {
-  const double values[6] = {delta.x, delta.y, delta.z, delta.roll, delta.pitch, delta.yaw};
-  if (!AllFinite(values, 6)) return Failure<Done>(SessionStatus::kInvalidRequest, "straight-line step is not finite");
+Outcome<Done> ControllerSession::MoveStraightBy(const RigidTransformParameters& delta, TimePoint deadline) {
+  const std::string refused = options_.limits.CheckStraightStep(delta);
+  if (!refused.empty()) return Failure<Done>(SessionStatus::kInvalidRequest, refused);
   const std::string& name = options_.location_variable;
   const a465::WireLocation shift = a465::ToWire(delta);
+  const std::optional<std::string> shift_command = a465::ShiftCommand(name, shift);
+  if (!shift_command) {
+    return Failure<Done>(SessionStatus::kInvalidRequest, "the straight-line step cannot be written on the wire");
+  }
+  if (Expired(deadline)) return ExpiredOutcome("straight-line step");
   // "here p" stores the actual location: the shifted location is the expected end point.
   const Outcome<a465::WhereReading> before = ReadWire(a465::Where::kActual);
   if (!before.ok()) return Failed<Done>(before);
   const Outcome<a465::WhereReading> end_before = ReadWire(a465::Where::kEndPoint);
   if (!end_before.ok()) return Failed<Done>(end_before);
+  // The arm must be where the limits allow before a line starts there (the controller checks the path itself).
+  const std::string start_refused = options_.limits.CheckTarget(options_.joints.ToModel(end_before.value.joints_deg));
+  if (!start_refused.empty()) {
+    return Failure<Done>(SessionStatus::kInvalidRequest, "straight-line step from outside the limits: " + start_refused);
+  }
   const a465::WireLocation& from = before.value.world;
   const a465::WireLocation expected{from.x_mm + AsWritten(shift.x_mm),          from.y_mm + AsWritten(shift.y_mm),
                                     from.z_mm + AsWritten(shift.z_mm),          from.yaw_deg + AsWritten(shift.yaw_deg),
@@ -423,13 +567,22 @@ Outcome<Done> ControllerSession::MoveStraightBy(const RigidTransformParameters& 
   Outcome<Done> prepared;
   for (int attempt = 0; attempt < options_.attempts; ++attempt) {
     if (attempt > 0) ++counters_.retries;
+    if (Expired(deadline)) return ExpiredOutcome("straight-line step");
     prepared = Silent(a465::StoreHereCommand(name));
-    if (prepared.ok()) prepared = Silent(a465::ShiftCommand(name, shift));
+    if (prepared.ok()) prepared = Silent(*shift_command);
     if (prepared.ok() || !Unclear(prepared)) break;
   }
   if (!prepared.ok()) return prepared;
   const std::string command = a465::StraightMoveCommand(name);
+  // A straight line of at most max_straight_step_m moves no joint faster than the arm can: the end point may move by
+  // up to the largest step of one move.
+  guard_.Commanded(options_.limits.max_step_rad);
   for (int attempt = 0; attempt < 2; ++attempt) {
+    if (Expired(deadline)) {
+      if (attempt == 0) return ExpiredOutcome("straight-line step");
+      return Failure<Done>(SessionStatus::kTimeout, Quoted(command) + " was not executed (by the end point), and the "
+                                                                      "deadline passed before it could be sent again");
+    }
     const Outcome<Done> sent = Silent(command);
     if (sent.ok() || !Unclear(sent)) return sent;
     const Outcome<a465::WhereReading> end = ReadWire(a465::Where::kEndPoint);
@@ -446,24 +599,52 @@ Outcome<Done> ControllerSession::MoveStraightBy(const RigidTransformParameters& 
   return Failure<Done>(SessionStatus::kTimeout, Quoted(command) + " was not executed after two attempts");
 }
 
-Outcome<Done> ControllerSession::Ready() {
-  // Going to the ready position twice ends in the same place: repeated when the answer is lost.
-  return Query<Done>(a465::ReadyCommand(), NothingPrinted);
+Outcome<Done> ControllerSession::Ready(TimePoint deadline) {
+  if (Expired(deadline)) return ExpiredOutcome("ready");
+  // The ready position is the controller's own; its joints are not known here: the end point may move anywhere
+  // within the limits.
+  guard_.Reset();
+  // Going to the ready position twice ends in the same place: repeated when the answer is lost, but never at or
+  // after the deadline.
+  Outcome<Done> last;
+  for (int attempt = 0; attempt < options_.attempts; ++attempt) {
+    if (Expired(deadline)) {
+      if (attempt == 0) return ExpiredOutcome("ready");
+      return Failure<Done>(SessionStatus::kTimeout,
+                           "'ready': " + last.message + "; the deadline passed before it could be sent again");
+    }
+    if (attempt > 0) ++counters_.retries;
+    last = Silent(a465::ReadyCommand());
+    if (last.ok() || !Unclear(last)) return last;
+  }
+  return last;
+}
+
+Outcome<Done> ControllerSession::Halt() {
+  // The end point comes back to where the arm stops: anywhere between the old end point and here.
+  guard_.ForgetEndPoint();
+  if (port_.cancelled()) {
+    std::string problem;
+    const SerialLink::Status written = port_.WriteAfterCancel(a465::HaltCommand(), milliseconds(200), &problem);
+    if (written != SerialLink::Status::kOk) return Failure<Done>(FromLink(written), "halt: " + problem);
+    return Success(Done{});
+  }
+  return Query<Done>(a465::HaltCommand(), NothingPrinted);
 }
 
 Outcome<ControllerPosition> ControllerSession::WaitUntilFinished(milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
+  const auto deadline = clock_.Now() + timeout;
   const Outcome<a465::WhereReading> end = ReadWire(a465::Where::kEndPoint);
   if (!end.ok()) return Failed<ControllerPosition>(end);
   while (true) {
     const Outcome<a465::WhereReading> set_point = ReadWire(a465::Where::kCommanded);
     if (!set_point.ok()) return Failed<ControllerPosition>(set_point);
     if (SameJoints(set_point.value.joints_deg, end.value.joints_deg, options_.finished_tolerance_deg)) break;
-    if (Clock::now() >= deadline) {
+    if (clock_.Now() >= deadline) {
       return Failure<ControllerPosition>(SessionStatus::kTimeout, "the motion did not finish within " +
                                                                       std::to_string(timeout.count()) + " ms");
     }
-    std::this_thread::sleep_for(std::min(options_.move_poll_interval, Left(deadline)));
+    clock_.SleepFor(std::min(options_.move_poll_interval, Left(clock_.Now(), deadline)));
   }
   return Read(a465::Where::kActual);
 }

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <utility>
 
+#include "rmc_lcm/bridge_session_t.hpp"
 #include "rmc_lcm/calibration_result_t.hpp"
 #include "rmc_lcm/camera_frame_t.hpp"
 #include "rmc_lcm/campaign_command_t.hpp"
@@ -30,7 +31,7 @@ std::pair<int64_t, const char*> Entry() {
 std::string RmcTypeOfFingerprint(int64_t fingerprint) {
   static const std::pair<int64_t, const char*> kTypes[] = {
       Entry<rmc_lcm::heartbeat_t>(),          Entry<rmc_lcm::joint_state_t>(),
-      Entry<rmc_lcm::move_command_t>(),       Entry<rmc_lcm::move_status_t>(),
+      Entry<rmc_lcm::move_command_t>(),       Entry<rmc_lcm::move_status_t>(),     Entry<rmc_lcm::bridge_session_t>(),
       Entry<rmc_lcm::capture_request_t>(),    Entry<rmc_lcm::camera_frame_t>(),
       Entry<rmc_lcm::displacement_reading_t>(), Entry<rmc_lcm::ruler_measurement_t>(),
       Entry<rmc_lcm::campaign_command_t>(),   Entry<rmc_lcm::campaign_status_t>(),

@@ -3,11 +3,13 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sys/eventfd.h>
 #include <sys/ioctl.h>
 #include <termios.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 
 namespace rmc::lab {
@@ -32,14 +34,16 @@ const BaudRate* FindBaudRate(int value) {
 
 std::string SystemReason() { return std::strerror(errno); }
 
-int PollOnce(int fd, short events, std::chrono::milliseconds timeout, short* revents) {
-  pollfd entry{fd, events, 0};
+// Polls `fd` for `events` and, when cancel_fd >= 0, the cancel eventfd; -2 when cancelled.
+int PollOnce(int fd, short events, std::chrono::milliseconds timeout, short* revents, int cancel_fd) {
+  pollfd entries[2] = {{fd, events, 0}, {cancel_fd, POLLIN, 0}};
   const int count = timeout.count() > 0x7fffffff ? 0x7fffffff : static_cast<int>(timeout.count());
   int ready = 0;
   do {
-    ready = ::poll(&entry, 1, count < 0 ? 0 : count);
+    ready = ::poll(entries, cancel_fd >= 0 ? 2 : 1, count < 0 ? 0 : count);
   } while (ready < 0 && errno == EINTR);
-  *revents = entry.revents;
+  *revents = entries[0].revents;
+  if (cancel_fd >= 0 && (entries[1].revents & POLLIN) != 0) return -2;
   return ready;
 }
 
@@ -76,7 +80,25 @@ bool ParseFraming(const std::string& framing, SerialSettings* settings, std::str
   return true;
 }
 
-SerialPort::~SerialPort() { Close(); }
+SerialPort::SerialPort() : cancel_fd_(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK)) {
+  if (cancel_fd_ < 0) throw SerialError("cannot make the serial port's cancel event: " + SystemReason());
+}
+
+SerialPort::~SerialPort() {
+  Close();
+  ::close(cancel_fd_);
+}
+
+void SerialPort::Cancel() {
+  // The eventfd stays readable (nobody reads it): every later poll sees it too.
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const ssize_t written = ::write(cancel_fd_, &one, sizeof(one));
+}
+
+bool SerialPort::cancelled() const {
+  pollfd entry{cancel_fd_, POLLIN, 0};
+  return ::poll(&entry, 1, 0) > 0 && (entry.revents & POLLIN) != 0;
+}
 
 void SerialPort::Open(const SerialSettings& settings) {
   Close();
@@ -141,7 +163,11 @@ SerialPort::ReadResult SerialPort::Read(std::chrono::milliseconds timeout, std::
     return result;
   }
   short revents = 0;
-  const int ready = PollOnce(fd_, POLLIN, timeout, &revents);
+  const int ready = PollOnce(fd_, POLLIN, timeout, &revents, cancel_fd_);
+  if (ready == -2) {
+    result.status = Status::kCancelled;
+    return result;
+  }
   if (ready < 0) {
     result.status = Status::kDisconnected;
     result.problem = "poll on '" + settings_.device + "': " + SystemReason();
@@ -171,6 +197,20 @@ SerialPort::ReadResult SerialPort::Read(std::chrono::milliseconds timeout, std::
 
 SerialPort::Status SerialPort::Write(std::string_view bytes, std::chrono::milliseconds timeout,
                                      std::string* problem) {
+  return WriteWithin(bytes, timeout, true, problem);
+}
+
+SerialPort::Status SerialPort::WriteAfterCancel(std::string_view bytes, std::chrono::milliseconds timeout,
+                                                std::string* problem) {
+  return WriteWithin(bytes, timeout, false, problem);
+}
+
+SerialPort::Status SerialPort::WriteWithin(std::string_view bytes, std::chrono::milliseconds timeout,
+                                           bool cancellable, std::string* problem) {
+  if (cancellable && cancelled()) {
+    *problem = "cancelled";
+    return Status::kCancelled;
+  }
   if (fd_ < 0) {
     *problem = "serial port is not open";
     return Status::kDisconnected;
@@ -193,7 +233,12 @@ SerialPort::Status SerialPort::Write(std::string_view bytes, std::chrono::millis
       return Status::kTimeout;
     }
     short revents = 0;
-    if (PollOnce(fd_, POLLOUT, left, &revents) > 0 && (revents & (POLLHUP | POLLERR)) != 0) {
+    const int ready = PollOnce(fd_, POLLOUT, left, &revents, cancellable ? cancel_fd_ : -1);
+    if (ready == -2) {
+      *problem = "cancelled";
+      return Status::kCancelled;
+    }
+    if (ready > 0 && (revents & (POLLHUP | POLLERR)) != 0) {
       *problem = "'" + settings_.device + "' hung up";
       return Status::kDisconnected;
     }
@@ -201,13 +246,14 @@ SerialPort::Status SerialPort::Write(std::string_view bytes, std::chrono::millis
   return Status::kOk;
 }
 
-std::size_t SerialPort::DiscardInput() {
+std::size_t SerialPort::DiscardInput(std::size_t max_bytes) {
   std::size_t discarded = 0;
-  while (true) {
+  while (discarded < max_bytes) {
     const ReadResult result = Read(std::chrono::milliseconds(0));
     if (result.status != Status::kOk) return discarded;
     discarded += result.bytes.size();
   }
+  return discarded;
 }
 
 }  // namespace rmc::lab

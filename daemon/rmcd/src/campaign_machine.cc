@@ -451,6 +451,10 @@ void CampaignMachine::CommandMove(int64_t now) {
   for (int i = 0; i < 3; ++i) command.delta_xyz_m[i] = command.delta_yaw_pitch_roll_rad[i] = 0.0;
   command.speed_percent = config_.move_speed_percent;
   command.timeout_s = config_.timeouts.move_s;
+  // The daemon fills these when it publishes (it holds the key and knows the bridge's session).
+  command.bridge_session = 0;
+  command.sender_session = 0;
+  for (auto& byte : command.auth_tag) byte = 0;
   move_id_ = command.command_id;
   deadline_ = now + Micros(config_.timeouts.move_s);
   phase_ = Phase::kMoving;

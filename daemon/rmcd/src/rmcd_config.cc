@@ -157,6 +157,7 @@ RmcdConfig Parse(const std::string& yaml_text, const std::string& source, const 
   const YAML::Node root = ParseSingleDocument(yaml_text, source, kRmcdFile);
   const MapReader file(source, root, kRmcdFile);
   file.ExpectOnly({"schema", "plan", "robot", "camera", "ruler", "sensor", "lcm_url", "output_dir", "bridge_source",
+                   "bridge_key_file",
                    "safety", "retries", "timeouts", "repeatability", "noise", "move_speed_percent"});
   ReadSchema(file, kRmcdFile);
   RmcdConfig config;
@@ -172,6 +173,11 @@ RmcdConfig Parse(const std::string& yaml_text, const std::string& source, const 
   config.output_dir = ResolvePath(base_folder, ReadNonEmptyString(
                                                file, Required(file, "output_dir", "give the campaigns' folder")));
   if (const MapReader::Entry* e = file.Find("bridge_source")) config.bridge_source = ReadNonEmptyString(file, *e);
+  if (const MapReader::Entry* e = file.Find("bridge_key_file")) {
+    // Read when rmcd starts (LoadBridgeKey), not here: the lab's file names /etc/rmc/bridge.key, which a test host
+    // has not.
+    config.bridge_key_file = ResolvePath(base_folder, ReadNonEmptyString(file, *e));
+  }
   if (const MapReader::Entry* e = file.Find("move_speed_percent")) {
     config.move_speed_percent = static_cast<int>(ReadWholeNumber(file, *e, 0, 100));
   }
@@ -188,6 +194,15 @@ RmcdConfig Parse(const std::string& yaml_text, const std::string& source, const 
 RmcdConfig ParseRmcdConfig(const std::string& yaml_text, const std::string& source_name,
                            const std::string& base_folder) {
   return RethrowAs<RmcdConfigError>([&] { return Parse(yaml_text, source_name, base_folder); });
+}
+
+void LoadBridgeKey(RmcdConfig* config) {
+  if (config->bridge_key_file.empty()) return;
+  try {
+    config->bridge_key = LoadAuthKey(config->bridge_key_file);
+  } catch (const AuthKeyError& error) {
+    throw RmcdConfigError(config->source + ": bridge_key_file: " + error.what());
+  }
 }
 
 RmcdConfig LoadRmcdConfig(const std::string& path) {

@@ -9,8 +9,11 @@
 
 #include "rmc/lab/lcm_channels.h"
 #include "rmc/lab/lcm_decode.h"
+#include "rmc/lab/move_auth.h"
 #include "rmc/rmcd/campaign_solve.h"
+#include "rmc_lcm/bridge_session_t.hpp"
 #include "rmc_lcm/heartbeat_t.hpp"
+#include "rmc_lcm/move_command_t.hpp"
 #include "text_files.h"
 
 namespace rmc::lab {
@@ -59,12 +62,18 @@ RmcDaemon::RmcDaemon(lcm::LCM& lcm, RmcdConfig config)
       config_(std::move(config)),
       machine_(std::make_unique<CampaignMachine>(config_)),
       measurement_(std::make_unique<FrameMeasurement>(config_)),
-      start_utime_(NowUtime()) {
+      start_utime_(NowUtime()),
+      sender_session_(RandomSessionId()) {
   std::error_code ec;
   std::filesystem::create_directories(config_.output_dir, ec);
   if (ec) throw std::runtime_error("output_dir " + config_.output_dir + ": cannot be made: " + ec.message());
+  if (!config_.bridge_key) {
+    std::fprintf(stderr, "rmcd: warning: %s gives no bridge_key_file: a465-bridge will refuse every move\n",
+                 config_.source.c_str());
+  }
   for (const char* channel : {channels::kCampaignCommand, channels::kMoveStatus, channels::kJointState,
-                              channels::kHeartbeat, channels::kCameraFrame, channels::kDisplacement}) {
+                              channels::kHeartbeat, channels::kCameraFrame, channels::kDisplacement,
+                              channels::kBridgeSession}) {
     subscriptions_.push_back(std::make_unique<LcmSubscription>(
         lcm_, channel, [this](const void* data, int size, const std::string& name) { OnMessage(data, size, name); }));
   }
@@ -133,14 +142,45 @@ void RmcDaemon::Log(const std::string& channel, const void* data, int size, int6
   }
 }
 
-void RmcDaemon::Publish(const OutMessage& message, int64_t now) {
+OutMessage RmcDaemon::SignedMove(const OutMessage& message) const {
+  rmc_lcm::move_command_t command;
+  if (command.decode(message.bytes.data(), 0, static_cast<int>(message.bytes.size())) < 0) return message;
+  command.bridge_session = bridge_session_;
+  command.sender_session = sender_session_;
+  if (config_.bridge_key) SignMoveCommand(command, *config_.bridge_key);
+  return OutMessage{message.channel, Encode(command)};
+}
+
+void RmcDaemon::Publish(const OutMessage& unsigned_message, int64_t now) {
+  // The machine knows nothing of keys and sessions: every move is signed here, for the bridge session last heard.
+  const OutMessage message =
+      unsigned_message.channel == channels::kMoveCommand ? SignedMove(unsigned_message) : unsigned_message;
   Log(message.channel, message.bytes.data(), static_cast<int>(message.bytes.size()), now);
   lcm_.publish(message.channel, message.bytes.data(), static_cast<unsigned int>(message.bytes.size()));
+}
+
+void RmcDaemon::OnBridgeSession(const void* data, int size, const std::string& channel) {
+  std::string error;
+  const auto session = DecodeMessage<rmc_lcm::bridge_session_t>(channel, data, size, &error);
+  // Only the bridge's own word counts: signed with the shared key, from the configured source.
+  if (!session || session->source != config_.bridge_source || !config_.bridge_key ||
+      !VerifyBridgeSession(*session, *config_.bridge_key)) {
+    return;
+  }
+  if (session->session_id != bridge_session_) {
+    std::fprintf(stderr, "rmcd: %s session %lld\n", config_.bridge_source.c_str(),
+                 static_cast<long long>(session->session_id));
+    bridge_session_ = session->session_id;
+  }
 }
 
 void RmcDaemon::OnMessage(const void* data, int size, const std::string& channel) {
   const int64_t now = NowUtime();
   std::string error;
+  if (channel == channels::kBridgeSession) {
+    OnBridgeSession(data, size, channel);
+    return;
+  }
   if (channel == channels::kCampaignCommand) {
     const auto command = DecodeMessage<rmc_lcm::campaign_command_t>(channel, data, size, &error);
     const bool start = command && (command->command == rmc_lcm::campaign_command_t::COMMAND_START ||

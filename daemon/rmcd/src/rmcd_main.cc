@@ -34,6 +34,7 @@ int Run(const std::string& config_path, bool foreground) {
   rmc::lab::RmcdConfig config;
   try {
     config = rmc::lab::LoadRmcdConfig(config_path);
+    rmc::lab::LoadBridgeKey(&config);
   } catch (const rmc::lab::RmcdConfigError& e) {
     throw rmc::cli::BadInput(e.what());
   }
@@ -63,7 +64,9 @@ int Run(const std::string& config_path, bool foreground) {
       Notify("RELOADING=1");
       std::string problem;
       try {
-        problem = daemon.Reload(rmc::lab::LoadRmcdConfig(config_path));
+        rmc::lab::RmcdConfig reloaded = rmc::lab::LoadRmcdConfig(config_path);
+        rmc::lab::LoadBridgeKey(&reloaded);
+        problem = daemon.Reload(reloaded);
       } catch (const std::exception& e) {
         problem = e.what();
       }

@@ -15,7 +15,14 @@ inline constexpr char kDefaultLcmUrl[] = "udpm://239.255.76.67:7667?ttl=0";
 
 struct BridgeConfig {
   SerialSettings serial;
-  SessionOptions session;
+  SessionOptions session;  // session.limits: the robot file's joint limits and the `limits:` section
+  std::string robot_file;  // the robot file of the limits, resolved
+  // Who may move the arm (move_auth.h): the key file both this bridge and the sender read, and the sender's name.
+  std::string key_file;
+  std::string sender = "rmcd";
+  // A move command whose utime is further than this from the bridge's clock is refused as stale (or from a clock
+  // that is not set): s.
+  double max_command_age_s = 5.0;
   std::string lcm_url = kDefaultLcmUrl;
   double move_timeout_s = 60.0;          // a move not finished by then is reported FAILED (unless the command says)
   double joint_state_period_s = 0.1;     // joint_state_t while idle; as fast as the line allows while moving
@@ -29,7 +36,9 @@ class BridgeConfigError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-BridgeConfig ParseBridgeConfig(const std::string& yaml_text, const std::string& source_name);
+// Paths in the file (robot, auth.key_file) are relative to `base_folder`.
+BridgeConfig ParseBridgeConfig(const std::string& yaml_text, const std::string& source_name,
+                               const std::string& base_folder);
 BridgeConfig LoadBridgeConfig(const std::string& path);
 
 }  // namespace rmc::lab

@@ -9,8 +9,10 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "rmc/lab/a465_protocol.h"
 #include "rmc/lab/emulated_arm.h"
@@ -67,6 +69,13 @@ class C500cEmulator {
   void FailCommands(int count, const std::string& code, const std::string& verb = "");
   // Arm power off: every motion command answers "Arm power is OFF".
   void SetArmPower(bool on);
+  // A hostile controller: the next `count` replies (the prompt included, the echo not) are replaced by what
+  // `transform` makes of them (a number corrupted, a reply cut short, an extra line).
+  void CorruptReplies(int count, std::function<std::string(const std::string& reply)> transform,
+                      const std::string& verb = "");
+  // Sends `bytes` now, unasked (garbage between replies, a line that never ends). Bytes beyond the terminal's
+  // pending output bound (64 KiB) are dropped, as a line nobody reads would.
+  void SendUnasked(const std::string& bytes);
   // Hangs up the line at once (the host reads a hang-up); after `down_time` a new terminal appears (at link_path).
   void Disconnect(std::chrono::milliseconds down_time);
 
@@ -83,6 +92,8 @@ class C500cEmulator {
   JointVector actual_joints() const;
   bool moving() const;
   int commands_received() const;  // complete lines, lost ones excluded
+  // Every complete command line received, in order (lost ones excluded), for tests of what a host sent.
+  std::vector<std::string> lines_received() const;
   bool connected() const;         // false during a disconnect
 
  private:

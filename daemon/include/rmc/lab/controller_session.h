@@ -8,12 +8,14 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 
 #include "rmc/core/inverse_kinematics.h"
 #include "rmc/core/robot_model.h"
 #include "rmc/lab/a465_protocol.h"
+#include "rmc/lab/motion_limits.h"
 #include "rmc/lab/serial_port.h"
 
 namespace rmc::lab {
@@ -24,7 +26,10 @@ enum class SessionStatus {
   kTimeout,          // no complete reply in time, also after resynchronising
   kGarbled,          // a reply that does not read (Outcome::message quotes it)
   kDisconnected,     // the serial line is gone; Reconnect()
-  kInvalidRequest,   // the request itself is wrong (a non-finite angle, a speed of 0); nothing was sent
+  kInvalidRequest,   // the request itself is wrong (a non-finite angle, beyond the limits, a speed of 0); nothing
+                     // was sent
+  kExpired,          // the move's deadline passed before any of it was sent; nothing was sent
+  kCancelled,        // the line was cancelled (the bridge is stopping)
 };
 const char* SessionStatusName(SessionStatus status);
 
@@ -68,6 +73,9 @@ struct SessionOptions {
   double end_point_tolerance_mm = 0.005;
   std::string location_variable = "rmc_p";  // the ash variable of straight-line moves
   a465::JointConvention joints;
+  // What the arm may be commanded to do, and what a reading may say (motion_limits.h). Required: the robot file's
+  // joint limits at least.
+  MotionLimits limits;
   // Reconnect() keeps trying to reopen the port for this long.
   std::chrono::milliseconds reconnect_timeout{5000};
 
@@ -78,20 +86,36 @@ struct SessionOptions {
 // Counts for logs and heartbeats.
 struct SessionCounters {
   int commands = 0;
+  int refused_lines = 0;   // commands the last gate stopped (CheckCommandLine): never written
+  int implausible = 0;     // readings refused as impossible (beyond the limits, faster than the arm)
   int timeouts = 0;
   int resyncs = 0;
   int garbled = 0;
   int retries = 0;
   int reconnects = 0;
-  long noise_bytes = 0;   // dropped by the reply reader
+  long noise_bytes = 0;   // not text, in replies (each such reply was refused whole)
+  long overflow_bytes = 0;  // of lines too long or too many (each such reply refused whole)
   long stale_bytes = 0;   // received between commands (late replies, noise) and discarded
   int stale_replies = 0;  // late replies to earlier commands, read before this command's echo and dropped
 };
 
+// Where the session's time comes from: the steady clock, or a test's virtual clock (a scripted line then runs its
+// timeouts without waiting).
+class SessionClock {
+ public:
+  virtual ~SessionClock() = default;
+  virtual std::chrono::steady_clock::time_point Now() = 0;
+  virtual void SleepFor(std::chrono::milliseconds duration) = 0;
+};
+SessionClock& SteadySessionClock();
+
 class ControllerSession {
  public:
-  // `port` is used, not owned; it may be closed (Connect opens it with `serial`).
-  ControllerSession(SerialPort& port, SerialSettings serial, SessionOptions options);
+  using TimePoint = std::chrono::steady_clock::time_point;
+
+  // `port` and `clock` are used, not owned; the port may be closed (Connect opens it with `serial`).
+  ControllerSession(SerialLink& port, SerialSettings serial, SessionOptions options,
+                    SessionClock& clock = SteadySessionClock());
 
   // Opens the port if needed and brings the controller to the ash prompt (starting "ash APP" from the CROS
   // prompt). The value is what "robotver" prints.
@@ -106,13 +130,19 @@ class ControllerSession {
   Outcome<Done> SetOnline(bool on);
 
   // Motions: each returns once the controller has accepted the motion (not when it has ended; see
-  // WaitUntilFinished). A joint target is reached by one relative "joint" move per joint that changes.
-  Outcome<Done> MoveJointsTo(const JointVector& target_rad);
-  Outcome<Done> MoveJointsBy(const JointVector& delta_rad);
+  // WaitUntilFinished). Every motion is checked against options().limits first (kInvalidRequest, nothing sent), and
+  // no line of it is written at or after `deadline`: kExpired when nothing was sent by then, kTimeout ("executed in
+  // part") when some was. A joint target is reached by one relative "joint" move per joint that changes.
+  Outcome<Done> MoveJointsTo(const JointVector& target_rad, TimePoint deadline);
+  Outcome<Done> MoveJointsBy(const JointVector& delta_rad, TimePoint deadline);
   // Straight line of the tool by `delta` (m, rad; world frame, added to the location's six numbers): "here p",
-  // "wshift p,...", "moves p". From rest: "here p" stores where the arm is now, not where a queued motion ends.
-  Outcome<Done> MoveStraightBy(const RigidTransformParameters& delta);
-  Outcome<Done> Ready();
+  // "wshift p,...", "moves p". From rest: "here p" stores where the arm is now, not where a queued motion ends. The
+  // controller checks the path's joint limits itself.
+  Outcome<Done> MoveStraightBy(const RigidTransformParameters& delta, TimePoint deadline);
+  Outcome<Done> Ready(TimePoint deadline);
+  // Stops the motion under way ("halt"). After the line was cancelled the command is still written (once, within
+  // 200 ms) and not waited for.
+  Outcome<Done> Halt();
 
   // Waits until the set point has reached the end point (or `timeout`), then returns the actual position.
   Outcome<ControllerPosition> WaitUntilFinished(std::chrono::milliseconds timeout);
@@ -120,11 +150,22 @@ class ControllerSession {
   Outcome<bool> Moving();
 
   const SessionCounters& counters() const { return counters_; }
+  // Told after every exchange with the controller: whether it failed (no reply, a reply that does not read or is
+  // not believed, an error reply, a lost line) and what happened. For a heartbeat that must know at once.
+  using ExchangeObserver = std::function<void(bool failed, const std::string& what)>;
+  void set_exchange_observer(ExchangeObserver observer) { observer_ = std::move(observer); }
   const SessionOptions& options() const { return options_; }
 
  private:
-  // One command and its reply (echo, body, error).
+  // One command and its reply (echo, body, error). The command passes the last gate (a465::CheckCommandLine) or
+  // nothing is written (kInvalidRequest). Tells the observer.
   Outcome<a465::Reply> Exchange(const std::string& command);
+  Outcome<a465::Reply> ExchangeOnce(const std::string& command);
+  void Observe(bool failed, const std::string& what) {
+    if (observer_) observer_(failed, what);
+  }
+  // The gate and the write, for every byte the session sends.
+  SerialLink::Status WriteLine(const std::string& bytes, std::string* problem);
   // Exchange, repeated up to options_.attempts times on a timeout or a reply `parse` refuses.
   template <typename T, typename Parse>
   Outcome<T> Query(const std::string& command, Parse parse);
@@ -133,17 +174,23 @@ class ControllerSession {
   // After a timeout: an empty line, until the prompt comes and the line stays quiet.
   bool Resync();
   // MoveJointsBy (relative) and MoveJointsTo: one "joint" step per joint that changes, from the end point.
-  Outcome<Done> MoveJoints(bool relative, const JointVector& values_rad);
+  Outcome<Done> MoveJoints(bool relative, const JointVector& values_rad, TimePoint deadline);
   // One relative joint move, checked against the expected end point when its answer is lost.
-  Outcome<Done> JointStep(int joint_index, double delta_deg, a465::WireJointsDeg* end_point_deg);
+  Outcome<Done> JointStep(int joint_index, double delta_deg, a465::WireJointsDeg* end_point_deg, TimePoint deadline);
+  // A "where" reading, parsed and then believed only when the ReadingGuard finds it plausible.
   Outcome<a465::WhereReading> ReadWire(a465::Where where);
   bool SameJoints(const a465::WireJointsDeg& a, const a465::WireJointsDeg& b, double tolerance_deg) const;
+  bool Expired(TimePoint deadline) { return clock_.Now() >= deadline; }
 
-  SerialPort& port_;
+  SerialLink& port_;
   SerialSettings serial_;
   SessionOptions options_;
+  SessionClock& clock_;
+  ReadingGuard guard_;
   std::string prompt_;
   SessionCounters counters_;
+  TimePoint last_sent_{};  // when the last exchange's command was written
+  ExchangeObserver observer_;
 };
 
 }  // namespace rmc::lab

@@ -8,6 +8,7 @@ inline constexpr char kHeartbeat[] = "RMC_HEARTBEAT";                   // heart
 inline constexpr char kJointState[] = "RMC_JOINT_STATE";                // joint_state_t, a465-bridge
 inline constexpr char kMoveCommand[] = "RMC_MOVE_COMMAND";              // move_command_t, rmcd -> a465-bridge
 inline constexpr char kMoveStatus[] = "RMC_MOVE_STATUS";                // move_status_t, a465-bridge -> rmcd
+inline constexpr char kBridgeSession[] = "RMC_BRIDGE_SESSION";          // bridge_session_t, a465-bridge
 inline constexpr char kCaptureRequest[] = "RMC_CAPTURE_REQUEST";        // capture_request_t, rmcd -> sensors
 inline constexpr char kCameraFrame[] = "RMC_CAMERA_FRAME";              // camera_frame_t, camera
 inline constexpr char kDisplacement[] = "RMC_DISPLACEMENT";             // displacement_reading_t, sensor

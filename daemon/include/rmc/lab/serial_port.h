@@ -33,40 +33,68 @@ class SerialError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-class SerialPort {
+// The byte line the controller session talks over: the serial port, or a test's scripted controller. Read and
+// Write wait in poll, never longer than their timeout, and return kCancelled at once, now and ever after, once
+// Cancel() was called from any thread (a465-bridge's SIGTERM: every wait on the line ends within milliseconds).
+class SerialLink {
  public:
-  SerialPort() = default;
-  ~SerialPort();
-  SerialPort(const SerialPort&) = delete;
-  SerialPort& operator=(const SerialPort&) = delete;
-
-  // Opens and configures the line (raw, no flow control, exclusive); discards whatever was pending on it.
-  // Throws SerialError.
-  void Open(const SerialSettings& settings);
-  // Closes and opens again with the same settings. Throws SerialError.
-  void Reopen();
-  void Close();
-  bool is_open() const { return fd_ >= 0; }
-  const SerialSettings& settings() const { return settings_; }
-
-  enum class Status { kOk, kTimeout, kDisconnected };
+  enum class Status { kOk, kTimeout, kDisconnected, kCancelled };
   struct ReadResult {
     Status status = Status::kTimeout;
     std::string bytes;    // kOk: what arrived (at least one byte)
     std::string problem;  // kDisconnected: why
   };
 
+  virtual ~SerialLink() = default;
+
+  // Opens (or opens again) the line. Throws SerialError.
+  virtual void Open(const SerialSettings& settings) = 0;
+  virtual bool is_open() const = 0;
   // Waits up to `timeout` for bytes and returns what is there (up to max_bytes). kDisconnected when the line has
-  // gone (hang-up, I/O error, or not open); the port stays open until Close or Reopen.
-  ReadResult Read(std::chrono::milliseconds timeout, std::size_t max_bytes = 4096);
+  // gone (hang-up, I/O error, or not open).
+  virtual ReadResult Read(std::chrono::milliseconds timeout, std::size_t max_bytes = 4096) = 0;
   // Writes all of `bytes` within `timeout`. kTimeout when the line would not take them in time.
-  Status Write(std::string_view bytes, std::chrono::milliseconds timeout, std::string* problem);
-  // Drops bytes received but not yet read; returns how many there were.
-  std::size_t DiscardInput();
+  virtual Status Write(std::string_view bytes, std::chrono::milliseconds timeout, std::string* problem) = 0;
+  // Write that ignores Cancel(): only for the halt on the way out, within its own short timeout.
+  virtual Status WriteAfterCancel(std::string_view bytes, std::chrono::milliseconds timeout, std::string* problem) = 0;
+  // Drops bytes received but not yet read, at most `max_bytes` of them (a line that never stops sending must not hold
+  // the caller); returns how many there were.
+  virtual std::size_t DiscardInput(std::size_t max_bytes = 1 << 16) = 0;
+  // From any thread.
+  virtual void Cancel() = 0;
+  virtual bool cancelled() const = 0;
+};
+
+class SerialPort : public SerialLink {
+ public:
+  SerialPort();
+  ~SerialPort() override;
+  SerialPort(const SerialPort&) = delete;
+  SerialPort& operator=(const SerialPort&) = delete;
+
+  // Opens and configures the line (raw, no flow control, exclusive); discards whatever was pending on it.
+  // Throws SerialError.
+  void Open(const SerialSettings& settings) override;
+  // Closes and opens again with the same settings. Throws SerialError.
+  void Reopen();
+  void Close();
+  bool is_open() const override { return fd_ >= 0; }
+  const SerialSettings& settings() const { return settings_; }
+
+  ReadResult Read(std::chrono::milliseconds timeout, std::size_t max_bytes = 4096) override;
+  Status Write(std::string_view bytes, std::chrono::milliseconds timeout, std::string* problem) override;
+  Status WriteAfterCancel(std::string_view bytes, std::chrono::milliseconds timeout, std::string* problem) override;
+  std::size_t DiscardInput(std::size_t max_bytes = 1 << 16) override;
+  void Cancel() override;
+  bool cancelled() const override;
 
  private:
+  Status WriteWithin(std::string_view bytes, std::chrono::milliseconds timeout, bool cancellable,
+                     std::string* problem);
+
   SerialSettings settings_;
   int fd_ = -1;
+  int cancel_fd_ = -1;  // an eventfd, readable once Cancel() was called
 };
 
 }  // namespace rmc::lab

@@ -4,12 +4,14 @@
 #pragma once
 
 #include <array>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "rmc/core/campaign.h"
 #include "rmc/core/robot_model.h"
+#include "rmc/lab/move_auth.h"
 #include "rmc/vision/camera_model.h"
 #include "rmc/vision/displacement_sensor.h"
 #include "rmc/vision/ruler_spec.h"
@@ -63,6 +65,10 @@ struct RmcdConfig {
   std::string lcm_url = kDefaultLcmUrl;
   std::string output_dir;    // campaigns go into <output_dir>/<campaign name>/
   std::string bridge_source = "a465-bridge";  // heartbeat_t.source of the controller bridge
+  // The key a465-bridge reads too (bridge_key_file): rmcd signs every move command with it. Without it the bridge
+  // refuses every move.
+  std::string bridge_key_file;
+  std::optional<AuthKey> bridge_key;
   SafetyLimits safety;
   RetryLimits retries;
   Timeouts timeouts;
@@ -72,6 +78,8 @@ struct RmcdConfig {
 
 // Reads and validates a configuration; relative paths are resolved against its folder. Throws RmcdConfigError.
 RmcdConfig LoadRmcdConfig(const std::string& path);
+// Reads bridge_key_file into bridge_key (when one is named). Throws RmcdConfigError naming the file and the problem.
+void LoadBridgeKey(RmcdConfig* config);
 // The same from text; `base_folder` is what relative paths are resolved against.
 RmcdConfig ParseRmcdConfig(const std::string& yaml_text, const std::string& source_name,
                            const std::string& base_folder);

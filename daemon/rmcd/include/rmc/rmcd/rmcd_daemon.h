@@ -57,7 +57,10 @@ class RmcDaemon {
   void OnMessage(const void* data, int size, const std::string& channel);
   void StartCampaign(const rmc_lcm::campaign_command_t& command, const void* data, int size, int64_t now);
   void Log(const std::string& channel, const void* data, int size, int64_t now);
-  void Publish(const OutMessage& message, int64_t now);
+  void Publish(const OutMessage& unsigned_message, int64_t now);
+  // A move command with this process's sender session and the bridge's session, signed (move_auth.h).
+  OutMessage SignedMove(const OutMessage& message) const;
+  void OnBridgeSession(const void* data, int size, const std::string& channel);
   void Drain(int64_t now);
   void Tick(int64_t now);
   void CloseCampaign();
@@ -72,6 +75,8 @@ class RmcDaemon {
   std::vector<std::unique_ptr<LcmSubscription>> subscriptions_;
   std::future<rmc_lcm::calibration_result_t> solve_;
   const int64_t start_utime_;
+  const int64_t sender_session_;  // drawn at start: the bridge retires the previous process's commands
+  int64_t bridge_session_ = 0;    // the bridge's, from its last signed bridge_session_t; 0 before
   // The newest joint state and bridge heartbeat received, with their times: a new campaign's log starts with them,
   // so that its replay knows what the live machine knew when the campaign started.
   LogEvent last_joint_state_;
