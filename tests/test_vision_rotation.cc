@@ -53,9 +53,8 @@ struct Rig {
 };
 
 // The crop sees too little of the ruler for its mid and major marks (3 and 4 mm long) to tell the graduations
-// apart; with them, DecideGraduationIndex wants the prior a pitch nearer to one candidate than to the next, which no
-// prior can be. The crop's ruler has graduations all alike, so that the prior position decides, as it must within
-// 0.4 pitch; the full frame below has the marks.
+// apart. The crop's ruler has graduations all alike, so that the prior position alone decides, as it must within
+// 0.4 pitch (test_vision_index.cc checks the same with the lab ruler's marks); the full frame below has the marks.
 RulerSpec UniformLabRuler() {
   RulerSpec ruler = LoadRulerFile(kLabRuler);
   ruler.mid_every = 0;

@@ -9,6 +9,10 @@ namespace rmc::vision::detail {
 
 namespace {
 
+// How far off the prior alone may be to decide: below half a pitch, with a margin for the measured along offset's
+// error and the prior's own.
+constexpr double kPriorAloneMaxPitches = 0.4;
+
 bool Agrees(const RulerSpec& ruler, const std::vector<LengthObservation>& observations, int index) {
   for (const LengthObservation& seen : observations) {
     if (GraduationLength(ruler, index + seen.relative) != seen.length_m) return false;
@@ -52,52 +56,59 @@ IndexDecision DecideGraduationIndex(const RulerSpec& ruler, const std::vector<Le
     return out;
   }
 
+  // The prior is trusted in two ways (ruler_measurement.h, MeasurementPrior::axis_x_m). (1) Up to half the mark
+  // period less half a pitch off (4.5 pitches with a major every 10) when the marks in view leave one graduation
+  // within that reach: the truth is within it, so that one is the truth. The marks that can be read may repeat more
+  // often than the period (with only minor and longer told apart, the lab ruler's repeat every 5): then two or more
+  // agree within the reach and the marks do not decide, however much nearer to the prior one of them is; a rule on
+  // which is nearer would take a prior 3 pitches off for one 2 pitches off the other way. (2) Up to 0.4 pitch off:
+  // the graduation nearest the prior, when the marks agree with it (or tell nothing). Nothing else is decided.
   const double expected = *expected_index;
   const int rounded = static_cast<int>(std::lround(expected));
-  // Candidates around the expected index that agree with every observed length.
-  const int reach = std::max(1, period);
-  std::vector<int> agreeing;
-  for (int k = rounded - reach; k <= rounded + reach; ++k) {
-    if (Agrees(ruler, observations, k)) agreeing.push_back(k);
+  const double mark_reach = period > 0 ? 0.5 * period - 0.5 : 0.0;
+  std::vector<int> within_reach;
+  int graduations_in_reach = 0;
+  if (period > 0) {
+    for (int k = static_cast<int>(std::ceil(expected - mark_reach)); k <= expected + mark_reach; ++k) {
+      ++graduations_in_reach;
+      if (Agrees(ruler, observations, k)) within_reach.push_back(k);
+    }
   }
-  if (agreeing.empty()) {
-    out.problem = "the graduation lengths in view fit no graduation within " + std::to_string(reach) +
-                  " of the expected " + std::to_string(rounded) + " (a mark hidden or misread?)";
-    return out;
-  }
-  const bool informative = static_cast<int>(agreeing.size()) < 2 * reach + 1;
+  // The marks in view rule some graduations out (else they tell nothing).
+  const bool informative = static_cast<int>(within_reach.size()) < graduations_in_reach;
   std::ostringstream note;
-  if (!informative) {
-    // The marks in view tell nothing: the prior alone decides, and must not be ambiguous.
-    if (std::abs(expected - rounded) > 0.4) {
-      std::ostringstream problem;
-      problem.precision(2);
-      problem << std::fixed << "the prior position is " << std::abs(expected - rounded)
-              << " pitch from a graduation and no mark in view decides";
-      out.problem = problem.str();
-      return out;
-    }
-    out.index = rounded;
-    note << "from the prior position";
-  } else {
-    std::sort(agreeing.begin(), agreeing.end(),
-              [&](int a, int b) { return std::abs(a - expected) < std::abs(b - expected); });
-    const double nearest = std::abs(agreeing[0] - expected);
-    if (agreeing.size() > 1 && std::abs(agreeing[1] - expected) - nearest < 1.0) {
-      out.problem = "graduations " + std::to_string(agreeing[0]) + " and " + std::to_string(agreeing[1]) +
-                    " both fit the marks in view and the prior position";
-      return out;
-    }
-    if (period > 0 && nearest > 0.5 * period - 0.5) {
-      std::ostringstream problem;
-      problem << "the nearest graduation that fits the marks in view, " << agreeing[0] << ", is "
-              << std::lround(nearest) << " pitches from the prior position";
-      out.problem = problem.str();
-      return out;
-    }
-    out.index = agreeing[0];
+  if (within_reach.size() == 1) {
+    out.index = within_reach.front();
     note << "from the prior position and the marks in view";
     if (out.index != rounded) note << " (which moved the prior by " << out.index - rounded << " graduations)";
+  } else if (std::abs(expected - rounded) <= kPriorAloneMaxPitches && Agrees(ruler, observations, rounded)) {
+    out.index = rounded;
+    note << "from the prior position";
+    if (informative) {
+      note << " (the marks in view agree, and with " << within_reach.size() - 1 << " other graduations within "
+           << mark_reach << " pitches)";
+    }
+  } else {
+    std::ostringstream problem;
+    problem.precision(2);
+    problem << std::fixed;
+    if (period > 0 && within_reach.empty()) {
+      problem << "the graduation lengths in view fit no graduation within " << mark_reach << " pitches of the expected "
+              << rounded << " (a mark hidden or misread?)";
+    } else if (informative) {
+      problem << "graduations";
+      for (std::size_t i = 0; i < within_reach.size(); ++i) {
+        problem << (i == 0 ? " " : i + 1 == within_reach.size() ? " and " : ", ") << within_reach[i];
+      }
+      problem << (within_reach.size() == 2 ? " both" : " all") << " fit the marks in view within " << mark_reach
+              << " pitches of the expected " << expected << ", which is not within " << kPriorAloneMaxPitches
+              << " pitch of one of them";
+    } else {
+      problem << "the prior position is " << std::abs(expected - rounded)
+              << " pitch from a graduation and no mark in view decides";
+    }
+    out.problem = problem.str();
+    return out;
   }
   out.ok = true;
   out.note = note.str();

@@ -30,9 +30,10 @@ struct IndexDecision {
 int MarkPeriod(const RulerSpec& ruler);
 
 // `expected_index`: where graduation 0 of the observations is expected, as a real number (the prior position over
-// the pitch). With it, the index is the one nearest to it that agrees with every observed length; it must be nearer
-// than half the mark period, and without informative marks within 0.4 of it. Without it, the index modulo the mark
-// period, when the lengths in view allow only one.
+// the pitch). With it, the index is the only graduation within half the mark period less half a pitch (4.5 with a
+// major every 10) of it that agrees with every observed length; or, when several agree there (the lengths that can
+// be read repeat more often than the period, or tell nothing), the graduation nearest to it if that is within 0.4
+// and agrees. Without it, the index modulo the mark period, when the lengths in view allow only one.
 IndexDecision DecideGraduationIndex(const RulerSpec& ruler, const std::vector<LengthObservation>& observations,
                                     std::optional<double> expected_index);
 

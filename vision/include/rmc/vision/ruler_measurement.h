@@ -103,8 +103,11 @@ struct MeasurementOptions {
 // What is known about this frame beforehand. Everything is optional.
 struct MeasurementPrior {
   // Where the axis is expected to pierce the ruler, c_x (ruler frame, metres): the commanded position. Decides the
-  // graduation index when it is within half a pitch of the truth, or within half the mark period (5 pitches with
-  // a major mark every 10) when a mark is in view.
+  // graduation index when it is within 0.4 pitch of the truth; up to half the mark period less half a pitch off
+  // (4.5 pitches with a major mark every 10) when the marks that can be read leave one graduation within that
+  // reach. Otherwise the frame is index_uncertain: for example 1.3-2.3 mm beyond the lab ruler's edge only minor
+  // and longer marks can be told apart, they repeat every 5, and a prior more than half a pitch off is refused
+  // (docs/vision.md, "How").
   std::optional<double> axis_x_m;
   // Alternatively the commanded step since the previous frame (c_x of this frame minus that of the last).
   std::optional<double> step_x_m;
