@@ -4,7 +4,8 @@
 // - with the axis 1.3-2.3 mm beyond the straight edge the image shows where the minor marks end but not where the
 //   mid and major ones do, so the marks that can be read repeat every 5 graduations: a prior more than half a pitch
 //   off cannot be decided there (one 3 pitches off looks like one 2 pitches off the other way) and must be refused;
-// - an exact prior decides whatever the marks show (it used to be refused on a float tie at one pitch).
+// - an exact prior decides whatever the marks show (it used to be refused on a float tie at one pitch);
+// - a tracked line reports the graduation nearest c, also when c has moved just beyond the tracked pair.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -125,6 +126,46 @@ TEST(GraduationIndex, IsDecidedByAnExactPrior) {
                           << " pitches off: " << m.reason;
       EXPECT_EQ(m.graduation, truth.nearest_graduation) << pose.x_mm << ", prior " << offset;
       EXPECT_NEAR(m.along_m, truth.offset_m.x(), 0.5e-6) << pose.x_mm << ", prior " << offset;
+    }
+  }
+}
+
+// Lines of small steps, each told by the commanded step, that carry c past the tracked pair: frames where c is 0.5
+// to 0.55 pitch beyond it (31.53 mm after a pair seeded at 30 and 31; 45.47 mm after 46 and 47) used to report the
+// pair's graduation, not the nearest. Every frame: the nearest graduation, and the offset from it.
+TEST(GraduationIndex, TracksTheNearestGraduation) {
+  const LabRig& rig = Lab();
+  struct Line {
+    std::vector<double> x_mm;
+    double y_mm, yaw_deg;
+  };
+  const std::vector<Line> lines = {
+      {{30.02, 30.31, 30.58, 30.84, 31.12, 31.37, 31.53, 31.78, 32.04, 32.29, 32.54}, 1.5, 0.0},
+      {{46.03, 45.81, 45.62, 45.47, 45.2, 44.96, 44.71, 44.48}, 2.1, 0.5},
+      {{88.97, 89.2, 89.41, 89.53, 89.77, 90.0, 90.26, 90.51}, -1.0, -0.4},
+      {{151.04, 150.76, 150.51, 150.27, 149.99, 149.74, 149.46}, 1.1, 1.5},
+  };
+  uint64_t seed = 40;
+  for (const Line& line : lines) {
+    RulerMeasurer measurer(rig.ruler, rig.camera);
+    for (std::size_t i = 0; i < line.x_mm.size(); ++i) {
+      const double x = line.x_mm[i] * 1e-3;
+      const RenderedFrame frame = rig.Render(x, line.y_mm * 1e-3, line.yaw_deg * kDegree, ++seed);
+      const MeasurementTruth& truth = frame.truth.measurement;
+      MeasurementPrior prior;
+      prior.distance_m = truth.distance_m;
+      if (i == 0) {
+        prior.axis_x_m = x;
+      } else {
+        prior.step_x_m = x - line.x_mm[i - 1] * 1e-3;
+      }
+      const RulerMeasurement m = measurer.Measure(frame.image, prior);
+      const std::string where = "frame at " + std::to_string(line.x_mm[i]) + " mm";
+      ASSERT_TRUE(m.ok()) << where << ": " << m.reason;
+      EXPECT_EQ(m.tracked, i > 0) << where << ": " << m.reason;
+      EXPECT_EQ(m.graduation, truth.nearest_graduation) << where;
+      EXPECT_NEAR(m.along_m, truth.offset_m.x(), 0.5e-6) << where;
+      EXPECT_LE(std::abs(m.along_m), 0.5 * rig.ruler.pitch_m) << where;
     }
   }
 }

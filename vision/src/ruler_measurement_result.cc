@@ -19,6 +19,8 @@ namespace rmc::vision::detail {
 
 namespace {
 
+// A tracked pair is kept while c is within this many pitches beyond either of its graduations (MeasureTrackedLines).
+constexpr double kPairReachPitches = 0.25;
 // How far a ViSP line may be from its fitted edge before it starts again there.
 constexpr double kMaxDriftPx = 2.0;
 // The along-ruler sigma of a clean frame (noise 2, contrast 150, blur 1 px): quality score 1 (ruler_measurement.h).
@@ -129,6 +131,11 @@ PlaneReading ReadInPlane(const CameraModel& camera, const RulerSpec& ruler, cons
 bool Usable(const PlaneReading& reading) {
   return std::isfinite(reading.along_m[0]) && std::isfinite(reading.along_m[1]) && std::isfinite(reading.edge_m) &&
          std::isfinite(reading.distance_m) && reading.distance_m > 0.0 && reading.pitch_m > 0.0;
+}
+
+// Which of the pair is nearer c in the plane (0 or 1).
+std::size_t NearerOfPair(const PlaneReading& reading) {
+  return std::abs(reading.along_m[0]) <= std::abs(reading.along_m[1]) ? 0 : 1;
 }
 
 // Ideal pixels per metre across the ruler (along its y) at c.
@@ -333,7 +340,6 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
 
   // The fits; when the principal point has moved past the tracked pair, once more on the pair around it now.
   FrameFits fits;
-  std::size_t nearest = 0;
   for (int attempt = 0;; ++attempt) {
     if (auto rejected = FitFrame(*state, image, tracked, &fits)) return *rejected;
     const double d0 = CentreDistance(fits.graduations[0], centre);
@@ -346,9 +352,16 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
                          Fixed(state->frame.pitch_px, 1) + " px",
                      tracked);
     }
-    nearest = std::abs(d0) <= std::abs(d1) ? 0 : 1;
-    const bool nearest_tracked = std::min(std::abs(d0), std::abs(d1)) <= 0.55 * pitch_px;
-    if (nearest_tracked) break;
+    // The pair is kept while c lies between its graduations or within a quarter pitch beyond one of them: then the
+    // graduation nearest c is one of the pair, in the image and in the ruler plane alike (under a tilt their
+    // distances differ by far less than a quarter pitch). Beyond that the lines move on to the pair around c, so
+    // that a tracked line never keeps a graduation that is not the nearest. A pair seeded just now on the far side
+    // of the nearest graduation (the one towards c could not be seeded, or the ruler ends there) need only hold
+    // the nearest.
+    const double from_first = d0 / pitch_px;  // c from pair[0] towards pair[1], pitches
+    const bool around_c = from_first >= -kPairReachPitches && from_first <= 1.0 + kPairReachPitches;
+    const bool holds_nearest = std::min(std::abs(d0), std::abs(d1)) < 0.5 * pitch_px;
+    if (attempt == 0 ? around_c : holds_nearest) break;
     if (attempt > 0) {
       return Failure(MeasurementStatus::kLostTrack, "the graduation nearest the image centre is not where expected",
                      tracked);
@@ -443,22 +456,21 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
                    tracked);
   }
   int tilt_lines = options.estimate_tilt ? 4 : 0;
-  // The graduation nearest c in the ruler plane (the image's distances differ from it under a tilt).
-  nearest = std::abs(reading.along_m[0]) <= std::abs(reading.along_m[1]) ? 0 : 1;
-  const std::array<StepFit, 2>& near_edges = fits.graduations[nearest];
-  const double along_px = CentreDistance(near_edges, centre);
+  // The graduations in view are numbered from the one of the pair nearest c in this ruler plane (the image's
+  // distances differ from the plane's under a tilt).
+  const std::size_t numbered_from = NearerOfPair(reading);
   const bool body_brighter = ruler.reflectance_body >= ruler.reflectance_beyond_edge;
   const double edge_px = (body_brighter ? 1.0 : -1.0) * edge.SignedDistance(centre);
-  const double along_m = reading.along_m[nearest];
+  const double along_m = reading.along_m[numbered_from];
 
-  // The lengths of the graduations in view, numbered from the nearest one, say which graduation it is.
+  // The lengths of the graduations in view, numbered from there, say which graduation it is.
   RulerInImage frame = fits.frame;
   frame.pitch_px = pitch_px;
   // Lengths and fit windows run across the ruler: its scale across at c, which a tilt about the ruler's x shrinks
   // by its cosine (the pitch gives the scale along).
   frame.px_per_m = options.estimate_tilt ? AcrossScale(camera, reading) : pitch_px / ruler.pitch_m;
   const double b_reference = frame.edge_b + (ruler.mark_start_m + 0.5 * ruler.minor_length_m) * frame.px_per_m;
-  const double near_a = CentreA(frame, state->pair[nearest], b_reference);
+  const double near_a = CentreA(frame, state->pair[numbered_from], b_reference);
   auto graduation = [&](int j) {
     if (options.estimate_tilt) {
       return FrameAlongGraduation(camera, state->ideal, ruler, reading, j * ruler.pitch_m - along_m);
@@ -473,20 +485,20 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
   if (expected.axis_x_m) expected_index = (*expected.axis_x_m - along_m) / ruler.pitch_m;
   const IndexDecision decision = DecideGraduationIndex(ruler, observations, expected_index);
   if (!decision.ok) return Failure(MeasurementStatus::kIndexUncertain, decision.problem, tracked);
-  int index = decision.index;
+  int decided = decision.index;  // of graduation numbered_from
   int period = decision.period;
   if (period == 0 && expected.period > 0) {
     period = expected.period;
-    index = Modulo(index, period);
+    decided = Modulo(decided, period);
   }
+  const int first = decided - static_cast<int>(numbered_from);  // pair[0]'s
 
   // A carried plane is checked against one edge of a graduation far out on either side (the pair cannot see a change
   // of the tilt about the ruler's y that costs a micrometre, ruler_side_graduations.h): a plane that disagrees is
   // replaced by this frame's own.
   std::optional<Eigen::Vector3d> checked_axis;  // of a carried frame, from the pair and the check's side edges
   if (carried_frames > 0) {
-    const std::optional<SidePlane> check = FitSidePlane(*state, image, fits, reading, index - static_cast<int>(nearest),
-                                                        period, prior.distance_m, true);
+    const std::optional<SidePlane> check = FitSidePlane(*state, image, fits, reading, first, period, prior.distance_m, true);
     if (check && Confirms(check->reading.orientation.axis_in_ruler(), state->carried)) {
       tilt_lines = check->lines;
       checked_axis = check->reading.orientation.axis_in_ruler();
@@ -498,9 +510,8 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
   }
   // The tilt about the ruler's x from the graduations' convergence over the image's width (ruler_side_graduations.h).
   if (options.estimate_tilt && options.fit_side_graduations && carried_frames == 0) {
-    if (const std::optional<SidePlane> side = FitSidePlane(*state, image, fits, reading,
-                                                           index - static_cast<int>(nearest), period,
-                                                           prior.distance_m, false)) {
+    if (const std::optional<SidePlane> side =
+            FitSidePlane(*state, image, fits, reading, first, period, prior.distance_m, false)) {
       reading = side->reading;
       tilt_lines = side->lines;
     }
@@ -518,6 +529,12 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
     }
   }
   const Eigen::Vector3d ruler_x = reading.orientation.R_camera_ruler.col(0);
+  // The graduation nearest c in the final plane: numbered_from, unless c lies within a hair (the planes' difference)
+  // of the pair's midpoint and the side graduations' plane moved it across.
+  const std::size_t nearest = NearerOfPair(reading);
+  const int shift = static_cast<int>(nearest) - static_cast<int>(numbered_from);  // its number in the view
+  const int index = period > 0 ? Modulo(first + static_cast<int>(nearest), period) : first + static_cast<int>(nearest);
+  const std::array<StepFit, 2>& near_edges = fits.graduations[nearest];
 
   // The result.
   out.status = MeasurementStatus::kOk;
@@ -525,7 +542,7 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
   out.graduation = index;
   out.graduation_period = period;
   out.index_note = decision.note;
-  out.along_px = along_px;
+  out.along_px = CentreDistance(near_edges, centre);
   out.edge_px = edge_px;
   // The image of the ruler's +x at c.
   out.rotation_rad = std::atan2(camera.fy_px * ruler_x.y(), camera.fx_px * ruler_x.x());
@@ -540,19 +557,18 @@ RulerMeasurement MeasureTrackedLines(MeasurerState* state, const cv::Mat& image,
   out.tilt_lines = tilt_lines;
   out.plane_carried_frames = carried_frames;
   for (const LengthObservation& seen : observations) {
-    if (seen.relative == 0 && GraduationLength(ruler, index) == seen.length_m) out.kind = KindOf(ruler, index);
+    if (seen.relative == shift && GraduationLength(ruler, index) == seen.length_m) out.kind = KindOf(ruler, index);
   }
   for (const auto& [j, point] : in_view.centres) {
     SeenGraduation seen;
-    seen.graduation = index + j;
+    seen.graduation = decided + j;
     seen.centre_px = point;
     for (const LengthObservation& o : observations) {
-      if (o.relative == j && GraduationLength(ruler, index + j) == o.length_m) seen.kind = KindOf(ruler, index + j);
+      if (o.relative == j && GraduationLength(ruler, decided + j) == o.length_m) seen.kind = KindOf(ruler, decided + j);
     }
     out.graduations.push_back(seen);
   }
 
-  const int first = index - static_cast<int>(nearest);
   state->pair[0].index = first;
   state->pair[1].index = first + 1;
   Describe(*state, fits, near_edges, &out);
