@@ -664,6 +664,44 @@ TEST_F(MeasureTool, ExitsWithOneWhenAnImageCannotBeMeasured) {
   EXPECT_TRUE(j["frames"][0]["graduation"].is_null());
 }
 
+// The issue's frame (issue 12): 2 mm beyond the edge only the minor marks can be told from the longer ones, which
+// repeat every 5 graduations; a prior 3 pitches off used to give graduation 113 with exit 0. Refused now (exit 1),
+// and decided by the exact prior.
+TEST_F(MeasureTool, RefusesAnIndexTheMarksCannotDecide) {
+  const MeasurementTruth truth = RenderLab(118.2, -2.0, "beyond_edge.png", 7);
+  std::vector<std::string> arguments = Files();
+  for (const char* extra : {"--distance-mm", "50", "--json", "--expect-x-mm"}) arguments.push_back(extra);
+  std::vector<std::string> off = arguments, exact = arguments;
+  off.push_back("115.2");
+  off.push_back(Path("beyond_edge.png"));
+  ASSERT_EQ(Run(off), 1) << err_ << out_;
+  EXPECT_EQ(nlohmann::json::parse(out_)["frames"][0]["status"], "index_uncertain") << out_;
+  exact.push_back("118.2");
+  exact.push_back(Path("beyond_edge.png"));
+  ASSERT_EQ(Run(exact), 0) << err_ << out_;
+  EXPECT_EQ(nlohmann::json::parse(out_)["frames"][0]["graduation"], truth.nearest_graduation) << out_;
+}
+
+// A rendered frame as PNG and as JPEG, cut in half: bad input, the file named, nothing measured (OpenCV alone
+// decodes the JPEG's half and fills the rest with grey).
+TEST_F(MeasureTool, RefusesTruncatedImagesWithExitCodeTwo) {
+  RenderLab(120.37, 1.5, "whole.png", 4);
+  const cv::Mat image = cv::imread(Path("whole.png"), cv::IMREAD_UNCHANGED);
+  ASSERT_TRUE(cv::imwrite(Path("whole.jpg"), image));
+  for (const std::string name : {"whole.png", "whole.jpg"}) {
+    const std::string bytes = Read(Path(name));
+    const std::string cut = "half_" + name;
+    Write(cut, bytes.substr(0, bytes.size() / 2));
+    std::vector<std::string> arguments = Files();
+    arguments.push_back(Path(name));
+    EXPECT_EQ(Run(arguments), 0) << name << ": " << err_;
+    arguments.push_back(Path(cut));
+    EXPECT_EQ(Run(arguments), 2) << cut << ": " << out_;
+    EXPECT_NE(err_.find(Path(cut) + ": truncated"), std::string::npos) << err_;
+    EXPECT_EQ(out_, "") << cut << ": nothing is measured before every image is checked";
+  }
+}
+
 TEST_F(MeasureTool, RejectsBadInputWithExitCodeTwo) {
   ASSERT_TRUE(cv::imwrite(Path("good.png"), cv::Mat(1024, 1280, CV_8UC1, cv::Scalar(90))));
   ASSERT_TRUE(cv::imwrite(Path("small.png"), cv::Mat(512, 640, CV_8UC1, cv::Scalar(90))));

@@ -14,12 +14,12 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
 #include "vision_inputs.h"
 #include "rmc/vision/camera_file.h"
+#include "rmc/vision/image_files.h"
 #include "rmc/vision/output_files.h"
 #include "rmc/vision/ruler_measurement.h"
 #include "rmc/vision/vision_files.h"
@@ -43,10 +43,15 @@ struct Options {
   bool json = false;
 };
 
-// The image as the camera gives it, 8-bit grey of the camera's size; BadInput naming the file otherwise.
+// The image as the camera gives it, 8-bit grey of the camera's size; BadInput naming the file otherwise (a truncated
+// or corrupt file too, which OpenCV alone would half decode: image_files.h).
 cv::Mat ReadImage(const std::string& path, const vision::CameraModel& camera) {
-  const cv::Mat image = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (image.empty()) throw BadInput(path + ": cannot be read as an image");
+  cv::Mat image;
+  try {
+    image = vision::ReadImageFile(path);
+  } catch (const vision::ImageFileError& e) {
+    throw BadInput(e.what());
+  }
   if (image.depth() != CV_8U) {
     throw BadInput(path + ": " + std::to_string(8 * image.elemSize1()) +
                    "-bit pixels; the camera gives 8-bit grey levels");
