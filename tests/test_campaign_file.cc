@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "campaign_fixtures.h"
+#include "rmc/core/campaign_plan.h"
 #include "rmc/core/campaign_simulation.h"
 #include "rmc/core/deviations.h"
 #include "robot_fixtures.h"
@@ -159,9 +160,11 @@ Campaign SampleCampaign() {
       row(0, 1, 1, {0.11, -0.21, 1.19, -3.09, 0.5, -kPi}, {-4.5e-6, 3.25e-7, 0.0500001}),
       row(0, 2, 2, {0.12, -0.22, 1.18, -3.08, 0.49, kPi}, {0.0, -0.0, 0.049999}),
       row(0, 3, -3, {-0.12, 0.22, -1.18, 3.08, -0.49, 123.456}, {-1e-17, 1e-17, 0.05}),
-      row(0, 4, -4, {1.0 / 3.0, 2.0 / 3.0, -1.0 / 7.0, 0.1 + 0.2, 4.9e-324, -4.9e-324}, {1e-300, -1e-300, 1e300}),
-      row(1, 1, 2147483647, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}),  // before step 0: order is free
-      row(1, 0, -2147483647 - 1, {-0.0, -0.0, -0.0, -0.0, -0.0, -0.0}, {-0.0, -0.0, -0.0}),
+      // The sensor's distance exactly at its bound, 2 * (standoff + steps * |step_z|) (docs/formats.md).
+      row(0, 4, -4, {1.0 / 3.0, 2.0 / 3.0, -1.0 / 7.0, 0.1 + 0.2, 4.9e-324, -4.9e-324}, {1e-300, -1e-300, 0.1}),
+      // The smallest distance above 0; before step 0: order is free.
+      row(1, 1, 2147483647, {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, {0.0, 0.0, 4.9e-324}),
+      row(1, 0, -2147483647 - 1, {-0.0, -0.0, -0.0, -0.0, -0.0, -0.0}, {-0.0, -0.0, 0.0625}),
   };
 
   AbsoluteObservation with_orientation;
@@ -578,6 +581,115 @@ TEST_F(CampaignErrorTest, RulerRowNumbers) {
   ExpectCampaignError(SetCell(text_, "ruler,1,2,", 6, "1e999"), line, q3, "out of the range of a double");
   ExpectCampaignError(SetCell(text_, "ruler,1,2,", 6, "1e-999"), line, q3, "too small for a double");
   ExpectCampaignError(SetCell(text_, "ruler,1,2,", 12, "0,05"), line, "ruler", "the row has 13 values");
+}
+
+// Offsets the measurement head cannot measure (docs/formats.md, "Physical bounds"). Row "ruler,1,2," is placement 1
+// (pitch 10 mm, standoff 50 mm, 2 steps of 1e-17 m up) with a distance of 0.049999 m.
+TEST_F(CampaignErrorTest, OffsetsBeyondTheMeasurementHead) {
+  const int line = Line("ruler,1,2,");
+  const std::string x = "ruler.offset_x_m", y = "ruler.offset_y_m", z = "ruler.offset_z_m";
+  const std::string beyond = "beyond what the measurement head can measure";
+  // The 1e18 m, along, across and as the distance.
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 10, "1e18"), line, x, "is 1e18 m, " + beyond);
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 11, "-1e18"), line, y, "is -1e18 m, " + beyond);
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 12, "1e18"), line, z, "is 1e18 m, " + beyond);
+  // The sensor reads a distance above 0, and at most 2 * (0.05 + 2 * 1e-17) m.
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 12, "0"), line, z, "reads above 0");
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 12, "-0.05"), line, z, "reads above 0");
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 12, "0.1001"), line, z, "2 * (0.05 + 2 * 1e-17)");
+  EXPECT_EQ(CampaignError(SetCell(text_, "ruler,1,2,", 12, "0.0999")), "(accepted)");
+  // Across: the edge within the distance (0.049999 m) of the axis.
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 11, "0.05"), line, y, "the edge is in the image");
+  EXPECT_EQ(CampaignError(SetCell(text_, "ruler,1,2,", 11, "-0.0499")), "(accepted)");
+  // Along: half a pitch (0.005 m) plus the same field of view, 0.054999 m.
+  ExpectCampaignError(SetCell(text_, "ruler,1,2,", 10, "-0.055"), line, x, "at most half a pitch (0.005 m)");
+  EXPECT_EQ(CampaignError(SetCell(text_, "ruler,1,2,", 10, "0.0549")), "(accepted)");
+  // A rise line reaches farther: placement 1 with 2 steps of 20 mm up allows 2 * (0.05 + 0.04) = 0.18 m.
+  const std::string rising = SetCell(text_, "placement,1,", 13, "0.02");
+  EXPECT_EQ(CampaignError(SetCell(rising, "ruler,1,2,", 12, "0.17")), "(accepted)");
+  ExpectCampaignError(SetCell(rising, "ruler,1,2,", 12, "0.19"), line, z, "2 * (0.05 + 2 * 0.02)");
+}
+
+// The campaign read against its robot, as rmc-solve reads it: joint angles beyond the limits (and the 1 deg margin)
+// are refused at their line.
+class CampaignAgainstRobotTest : public ::testing::Test {
+ protected:
+  CampaignAgainstRobotTest() {
+    Campaign campaign = SampleCampaign();
+    // The sample's joint angles are awkward numbers, not poses: within the A465's limits here.
+    const JointVector pose = {0.1, -0.2, 1.2, -3.1, 1e-17, -1e-17};
+    for (RulerObservation& observation : campaign.ruler) observation.q = pose;
+    for (AbsoluteObservation& observation : campaign.absolute) observation.q = pose;
+    text_ = CampaignToText(campaign);
+  }
+  std::string Error(const std::string& text) const {
+    try {
+      ParseCampaign(text, "name.csv", robot_);
+    } catch (const CampaignFileError& error) {
+      return error.what();
+    }
+    return "(accepted)";
+  }
+  void ExpectError(const std::string& text, int line, const std::string& field, const std::string& problem) const {
+    SCOPED_TRACE(text);
+    const std::string message = Error(text);
+    EXPECT_THAT(message, StartsWith("name.csv:" + std::to_string(line) + ": " + field + ": "));
+    EXPECT_THAT(message, HasSubstr(problem));
+  }
+  const RobotModel robot_ = testing::LoadConfigRobot("crs_a465");
+  std::string text_;
+};
+
+TEST_F(CampaignAgainstRobotTest, JointAnglesWithinTheLimitsLoad) {
+  EXPECT_EQ(Error(text_), "(accepted)");
+  // 110.9 deg on joint 3 (limits +-110 deg) is within the 1 deg margin.
+  EXPECT_EQ(Error(SetCell(text_, "ruler,1,2,", 6, "1.9356")), "(accepted)");
+}
+
+TEST_F(CampaignAgainstRobotTest, JointAnglesBeyondTheLimitsAreRefused) {
+  const int line = LineStarting(text_, "ruler,1,2,");
+  // 111.1 deg: beyond +-110 deg and its 1 deg margin.
+  ExpectError(SetCell(text_, "ruler,1,2,", 6, "1.9391"), line, "ruler.q3_rad",
+              "is 1.9391 rad (111.102 deg), beyond joint 3's limits [-110, 110] deg of robot 'crs_a465' by more "
+              "than the 1 deg margin");
+  ExpectError(SetCell(text_, "ruler,1,2,", 9, "-7"), line, "ruler.q6_rad", "beyond joint 6's limits [-180, 180] deg");
+  // The 1.8e308 rad is beyond a double already; the largest double is beyond every limit.
+  ExpectError(SetCell(text_, "ruler,1,2,", 4, "1.8e308"), line, "ruler.q1_rad", "out of the range of a double");
+  ExpectError(SetCell(text_, "ruler,1,2,", 4, "1.7e308"), line, "ruler.q1_rad", "beyond joint 1's limits");
+  ExpectError(SetCell(text_, "absolute,0.1,", 2, "1.6"), LineStarting(text_, "absolute,0.1,"), "absolute.q2_rad",
+              "beyond joint 2's limits [-90, 90] deg");
+  // The file alone does not know the limits.
+  EXPECT_EQ(CampaignError(SetCell(text_, "ruler,1,2,", 9, "-7")), "(accepted)");
+}
+
+// The bounds must not refuse the project's own campaigns: every shipped plan, simulated as rmc-sim simulates it (two
+// seeds, noise and placement errors included), loads against its nominal robot.
+TEST(CampaignPhysicalBoundsTest, EveryShippedPlanSimulatesToACampaignItsRobotAccepts) {
+  int plans = 0;
+  for (const std::filesystem::directory_entry& entry :
+       std::filesystem::directory_iterator(std::string(RMC_SOURCE_DIR) + "/config/campaigns")) {
+    if (entry.path().extension() != ".yaml") continue;
+    ++plans;
+    CampaignPlan plan = LoadCampaignPlan(entry.path().string());
+    for (std::uint64_t seed : {plan.simulation.seed, plan.simulation.seed + 1}) {
+      SCOPED_TRACE(entry.path().filename().string() + ", seed " + std::to_string(seed));
+      plan.simulation.seed = seed;
+      const SimulatedCampaign simulated =
+          SimulateRulerCampaign(plan.nominal, plan.actual, plan.placements, plan.simulation);
+      ASSERT_FALSE(simulated.campaign.ruler.empty());
+      try {
+        ParseCampaign(CampaignToText(simulated.campaign), "shipped.csv", plan.nominal);
+      } catch (const CampaignFileError& error) {
+        ADD_FAILURE() << error.what();
+      }
+    }
+  }
+  EXPECT_GE(plans, 6);
+}
+
+TEST_F(CampaignAgainstRobotTest, AnotherRobotIsNamedAtTheRobotLine) {
+  ExpectError(ReplaceLine(text_, 3, "robot,puma560"), 3, "robot",
+              "is 'puma560', but the robot file is of robot 'crs_a465'");
 }
 
 TEST_F(CampaignErrorTest, CellCounts) {

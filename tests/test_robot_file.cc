@@ -19,6 +19,8 @@
 #include <vector>
 
 #include "rmc/core/convention_conversion.h"
+#include "rmc/core/forward_kinematics.h"
+#include "rmc/core/input_bounds.h"
 #include "rmc/core/parameters.h"
 #include "robot_fixtures.h"
 #include "test_files.h"
@@ -191,12 +193,12 @@ TEST(RobotFileTest, AwkwardNumbersRoundTrip) {
   RobotModel model = testing::LoadConfigRobot("puma560");
   model.links[0].theta_offset = -0.0;
   model.links[0].beta = std::numeric_limits<double>::denorm_min();
-  model.links[1].d = 1e300;
+  model.links[1].d = std::nextafter(kMaxRobotLengthM, 0.0);  // the largest length a robot file holds
   model.links[1].alpha = std::nextafter(kPi / 2, 0.0);
   model.links[2].a = -std::numeric_limits<double>::min();
   model.links[3].alpha = 0.1;
   model.links[4].beta = -0.0;
-  model.joint_limits[0] = {-1e6, std::nextafter(1e6, 0.0)};
+  model.joint_limits[0] = {-kMaxRobotAngleRad, std::nextafter(kMaxRobotAngleRad, 0.0)};
   model.joint_limits[1] = {Deg(-45), 1.0};
   model.base.yaw = Deg(33.3);
   model.tool.x = 0.1 + 0.2;
@@ -643,6 +645,60 @@ TEST_F(RobotFileErrorTest, InfiniteValues) {
   }
   EXPECT_THAT(LoadError(WithLine(7, "repeatability_m: .inf")),
               HasSubstr("bad.yaml:7: repeatability_m: must be a finite number, got '.inf'"));
+}
+
+// Physical bounds (input_bounds.h): values no robot has are refused at their line, so that forward kinematics never
+// sees them. The d_m = 1.8e308 is beyond a double; 1e300 is a double, and a flange at inf.
+TEST_F(RobotFileErrorTest, LengthsBeyondThePhysicalBound) {
+  EXPECT_THAT(LoadError(WithLine(6, Row2("d_m: 1.8e308, a_m: 0.3, alpha_deg: 0, limits_deg: [-90, 90]"))),
+              HasSubstr("bad.yaml:6: joints[2].d_m: is out of the range of a double"));
+  EXPECT_THAT(LoadError(WithLine(6, Row2("d_m: 1e300, a_m: 0.3, alpha_deg: 0, limits_deg: [-90, 90]"))),
+              HasSubstr("bad.yaml:6: joints[2].d_m: is '1e300', beyond the physical bound of +-10 m"));
+  EXPECT_THAT(LoadError(WithLine(6, Row2("d_m: 0, a_mm: -10000.001, alpha_deg: 0, limits_deg: [-90, 90]"))),
+              HasSubstr("bad.yaml:6: joints[2].a_mm: is '-10000.001', beyond the physical bound of +-10 m"));
+  // Exactly at the bound is a value, however unusual.
+  EXPECT_EQ(LoadError(WithLine(6, Row2("d_m: 0, a_mm: -10000, alpha_deg: 0, limits_deg: [-90, 90]"))), "(no error)");
+  EXPECT_THAT(LoadError(WithInserted(11, "tool: {z_m: 11}")),
+              HasSubstr("bad.yaml:11: tool.z_m: is '11', beyond the physical bound of +-10 m"));
+  // The base may stand metres from the world's origin, but not 100 m.
+  EXPECT_EQ(LoadError(WithInserted(11, "base: {x_m: 25}")), "(no error)");
+  EXPECT_THAT(LoadError(WithInserted(11, "base: {x_m: 101}")),
+              HasSubstr("bad.yaml:11: base.x_m: is '101', beyond the physical bound of +-100 m"));
+  EXPECT_THAT(LoadError(WithLine(7, "repeatability_m: 20")),
+              HasSubstr("bad.yaml:7: repeatability_m: is '20', beyond the physical bound of +-10 m"));
+}
+
+TEST_F(RobotFileErrorTest, AnglesBeyondThePhysicalBound) {
+  EXPECT_THAT(LoadError(WithLine(6, Row2("d_m: 0, a_m: 0.3, alpha_rad: 1e300, limits_deg: [-90, 90]"))),
+              HasSubstr("bad.yaml:6: joints[2].alpha_rad: is '1e300', beyond the physical bound of +-1440 deg (4 "
+                        "turns)"));
+  EXPECT_THAT(LoadError(WithLine(6, Row2("theta_offset_deg: 1441, d_m: 0, a_m: 0.3, alpha_deg: 0, "
+                                         "limits_deg: [-90, 90]"))),
+              HasSubstr("bad.yaml:6: joints[2].theta_offset_deg: is '1441', beyond the physical bound"));
+  EXPECT_THAT(LoadError(WithLine(6, Row2("d_m: 0, a_m: 0.3, alpha_deg: 0, limits_deg: [-90, 1e6]"))),
+              HasSubstr("bad.yaml:6: joints[2].limits_deg: must lie within the physical bound of +-1440 deg"));
+  EXPECT_EQ(LoadError(WithLine(6, Row2("d_m: 0, a_m: 0.3, alpha_deg: 0, limits_deg: [-720, 1440]"))), "(no error)");
+  EXPECT_THAT(LoadError(WithInserted(11, "tool: {yaw_rad: -30}")),
+              HasSubstr("bad.yaml:11: tool.yaw_rad: is '-30', beyond the physical bound"));
+}
+
+// What the bounds are for: the largest robot a file holds still has finite forward kinematics at its limits.
+TEST_F(RobotFileErrorTest, TheLargestRobotAFileHoldsHasFiniteKinematics) {
+  std::vector<std::string> lines = kValidLines;
+  lines[4] = Row2("theta_offset_deg: 1440, d_m: 10, a_m: -10, alpha_deg: 1440, beta_deg: -1440, "
+                  "limits_deg: [-1440, 1440]");
+  lines[5] = lines[4];
+  lines.push_back("base: {x_m: 100, y_m: -100, z_m: 100, roll_deg: 1440, pitch_deg: 1440, yaw_deg: 1440}");
+  lines.push_back("tool: {x_m: 10, y_m: 10, z_m: -10, roll_deg: 1440, pitch_deg: 1440, yaw_deg: 1440}");
+  const RobotModel model = LoadRobotFile(Write("large.yaml", Join(lines)));
+  const Kinematics fk(model);
+  for (double q : {-kMaxRobotAngleRad - kJointLimitMarginRad, 0.0, kMaxRobotAngleRad + kJointLimitMarginRad}) {
+    const double angles[] = {q, -q};
+    const Frame<double> tool = fk.Tool(angles);
+    EXPECT_TRUE(tool.p.allFinite() && tool.R.allFinite()) << q;
+    // Every length adds at most itself: 100 m * sqrt(3) of base and 2 * sqrt(2) * 10 m of links and 10 * sqrt(3) m of tool.
+    EXPECT_LT(tool.p.norm(), 100.0 * std::sqrt(3.0) + 2 * std::sqrt(2.0) * 10.0 + 10.0 * std::sqrt(3.0) + 1e-9) << q;
+  }
 }
 
 TEST_F(RobotFileErrorTest, UnknownParameterisation) {

@@ -19,6 +19,7 @@
 #include <utility>
 #include <vector>
 
+#include "rmc/core/input_bounds.h"
 #include "text_files.h"
 
 namespace rmc {
@@ -578,8 +579,45 @@ struct RulerBookkeeping {
   std::vector<bool> has_reference;                  // per placement: a step 0 row
 };
 
+// What the measurement head can measure (docs/formats.md, "Physical bounds"). The campaign file knows the head
+// only through the placement: its graduation pitch, the standoff it was taught at and the steps it commanded.
+// - The displacement sensor's distance t: above 0 (the camera is in front of the ruler) and at most twice the
+//   farthest distance the placement commands, standoff + steps * |step_z|: a sensor's range is centred on the
+//   standoff it is used at (the lab's: 40 to 60 mm for 50 mm), and a tilt of up to 60 deg at most doubles the
+//   distance a rise step adds.
+// - The across offset: the edge is in the image, whose field of view on the ruler reaches at most t on either side
+//   of the axis (a lens within 45 deg of its axis; the lab's camera sees +-6.4 mm at 50 mm).
+// - The along offset: measured from the graduation nearest the image centre, or one tracked from the image before,
+//   in view: at most half a pitch plus that field of view.
+void CheckOffsets(const TableReader& table, const Record& record, std::size_t first, const RulerPlacement& placement,
+                  const std::array<double, 3>& offset) {
+  const double farthest_m = placement.standoff_m + placement.steps * std::abs(placement.step_m[2]);
+  const double distance_bound_m = 2.0 * farthest_m;
+  const auto fail = [&](std::size_t axis, const std::string& bound) {
+    table.Fail(record, table.Field(first + axis),
+               "is " + record.cells[first + axis] + " m, beyond what the measurement head can measure: " + bound +
+                   " (docs/formats.md, \"Physical bounds\")");
+  };
+  const double t = offset[2];
+  if (!(t > 0.0 && t <= distance_bound_m)) {
+    fail(2, "the displacement sensor reads above 0 and at most twice the placement's farthest distance, 2 * (" +
+                text_files::FormatNumber(placement.standoff_m) + " + " + std::to_string(placement.steps) + " * " +
+                text_files::FormatNumber(std::abs(placement.step_m[2])) + ") = " +
+                text_files::FormatNumber(distance_bound_m) + " m");
+  }
+  const std::string view = "a field of view of at most the sensor's distance (" + record.cells[first + 2] +
+                           " m) on either side of the optical axis";
+  if (!(std::abs(offset[1]) <= t)) fail(1, "the edge is in the image, " + view);
+  const double along_bound_m = placement.pitch_m / 2.0 + t;
+  if (!(std::abs(offset[0]) <= along_bound_m)) {
+    fail(0, "the graduation is in view: at most half a pitch (" + text_files::FormatNumber(placement.pitch_m / 2.0) +
+                " m) plus " + view);
+  }
+}
+
 RulerObservation ReadRulerRow(const Source& source, const TableReader& table, const Record& record,
-                              std::size_t placement_count, RulerBookkeeping* book) {
+                              const std::vector<RulerPlacement>& placements, RulerBookkeeping* book) {
+  const std::size_t placement_count = placements.size();
   RulerObservation observation;
   observation.placement = ReadPlacementReference(source, record, 1, table.Field(1), placement_count);
   observation.step = table.Integer(record, 2);
@@ -596,6 +634,7 @@ RulerObservation ReadRulerRow(const Source& source, const TableReader& table, co
   observation.graduation = table.Integer(record, 3);
   observation.q = ReadJoints(table, record, 4);
   observation.offset_m = table.Three(record, 4 + kJoints);
+  CheckOffsets(table, record, 4 + kJoints, placements[observation.placement], observation.offset_m);
   book->first_line.resize(placement_count, 0);
   book->has_reference.resize(placement_count, false);
   if (book->first_line[observation.placement] == 0) book->first_line[observation.placement] = record.line;
@@ -615,7 +654,35 @@ AbsoluteObservation ReadAbsoluteRow(const TableReader& table, const Record& reco
   return observation;
 }
 
-Campaign ReadCampaign(const std::string& text, const std::string& source_name) {
+// The campaign against the robot it was taken with: the robot line names it, it has the campaign's six joints, and
+// every joint angle lies within its limits widened by kJointLimitMarginRad (input_bounds.h). After the whole file
+// has been read, so that a campaign of another robot is told so rather than its first angle beyond a limit.
+void CheckAgainstRobot(const Source& source, const Campaign& campaign, const RobotModel& robot, int robot_line,
+                       const std::vector<int>& ruler_lines, const std::vector<int>& absolute_lines) {
+  if (campaign.robot_name != robot.name) {
+    source.Fail(robot_line, "robot",
+                "is '" + campaign.robot_name + "', but the robot file is of robot '" + robot.name +
+                    "': the campaign was taken with another robot");
+  }
+  if (robot.num_joints() != kJoints) {
+    source.Fail(robot_line, "robot",
+                "robot '" + robot.name + "' has " + std::to_string(robot.num_joints()) + " joints; rmc campaigns are for " +
+                    std::to_string(kJoints) + "-joint arms");
+  }
+  const auto check = [&](const char* table, int line, const JointVector& q) {
+    for (int j = 0; j < kJoints; ++j) {
+      const std::string problem = JointAngleProblem(robot, j, q[j]);
+      if (!problem.empty()) source.Fail(line, std::string(table) + ".q" + std::to_string(j + 1) + "_rad", problem);
+    }
+  };
+  for (std::size_t k = 0; k < campaign.ruler.size(); ++k) check("ruler", ruler_lines[k], campaign.ruler[k].q);
+  for (std::size_t k = 0; k < campaign.absolute.size(); ++k) {
+    check("absolute", absolute_lines[k], campaign.absolute[k].q);
+  }
+}
+
+// robot: the robot the campaign was taken with, checked by CheckAgainstRobot; nullptr for the file alone.
+Campaign ReadCampaign(const std::string& text, const std::string& source_name, const RobotModel* robot) {
   const Source source(source_name);
   RecordReader reader(text);
   Record first;
@@ -629,6 +696,8 @@ Campaign ReadCampaign(const std::string& text, const std::string& source_name) {
   RulerBookkeeping book;
   int robot_line = 0;
   int noise_line = 0;
+  std::vector<int> ruler_lines;  // the line of each row, for CheckAgainstRobot
+  std::vector<int> absolute_lines;
 
   const auto take = [&](const Record& record) {
     const std::string& type = record.cells[0];
@@ -648,10 +717,14 @@ Campaign ReadCampaign(const std::string& text, const std::string& source_name) {
       if (!pivot_turns.Take(record)) ReadPivotTurn(source, pivot_turns, record, &campaign.placements);
     } else if (type == kRulerTable.record) {
       if (!ruler.Take(record)) {
-        campaign.ruler.push_back(ReadRulerRow(source, ruler, record, campaign.placements.size(), &book));
+        campaign.ruler.push_back(ReadRulerRow(source, ruler, record, campaign.placements, &book));
+        ruler_lines.push_back(record.line);
       }
     } else if (type == kAbsoluteTable.record) {
-      if (!absolute.Take(record)) campaign.absolute.push_back(ReadAbsoluteRow(absolute, record));
+      if (!absolute.Take(record)) {
+        campaign.absolute.push_back(ReadAbsoluteRow(absolute, record));
+        absolute_lines.push_back(record.line);
+      }
     } else {
       return false;
     }
@@ -676,6 +749,7 @@ Campaign ReadCampaign(const std::string& text, const std::string& source_name) {
                       " has rows but none with step 0, the reference image its steps are measured from");
     }
   }
+  if (robot != nullptr) CheckAgainstRobot(source, campaign, *robot, robot_line, ruler_lines, absolute_lines);
   return campaign;
 }
 
@@ -903,11 +977,19 @@ std::string ReadWholeFile(const std::string& path, const char* noun) {
 // The API.
 
 Campaign ParseCampaign(const std::string& text, const std::string& source_name) {
-  return ReadCampaign(text, source_name);
+  return ReadCampaign(text, source_name, nullptr);
 }
 
 Campaign LoadCampaignFile(const std::string& path) {
   return ParseCampaign(ReadWholeFile(path, "campaign file"), path);
+}
+
+Campaign ParseCampaign(const std::string& text, const std::string& source_name, const RobotModel& robot) {
+  return ReadCampaign(text, source_name, &robot);
+}
+
+Campaign LoadCampaignFile(const std::string& path, const RobotModel& robot) {
+  return ParseCampaign(ReadWholeFile(path, "campaign file"), path, robot);
 }
 
 std::string CampaignToText(const Campaign& campaign) {
@@ -920,7 +1002,7 @@ std::string CampaignToText(const Campaign& campaign) {
   // Everything else the reader checks (finite values, references, steps): a file that would not load is never
   // written.
   try {
-    ReadCampaign(text, "(written text)");
+    ReadCampaign(text, "(written text)", nullptr);
   } catch (const CampaignFileError& error) {
     throw std::invalid_argument(std::string(kFunction) + ": the campaign would not load again: " + error.what());
   }

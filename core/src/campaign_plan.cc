@@ -16,6 +16,7 @@
 #include <system_error>
 #include <vector>
 
+#include "rmc/core/input_bounds.h"
 #include "rmc/core/parameters.h"
 #include "rmc/core/robot_file.h"
 #include "text_files.h"
@@ -180,6 +181,7 @@ void ReadTableDeviations(const MapReader& map, const std::string& base_folder, C
     plan->deviations.push_back({name, row.value});
   }
   plan->deviation_source = "table " + path + ", column " + column_name + ", scale " + FormatNumber(scale);
+  plan->deviation_table_path = path;
 }
 
 void ReadRandomDeviations(const MapReader& deviations, const MapReader::Entry& entry, CampaignPlan* plan) {
@@ -251,6 +253,13 @@ void ReadSimulation(const MapReader& file, CampaignPlan* plan) {
       CheckedQuantity(map, "placement_angle_error", kAngle, options.placement_angle_error_rad, false);
   if (const std::optional<UnitEntry> posture = FindWithUnit(map, "teach_posture", kAngle)) {
     const std::vector<double> q = ReadNumberList(map, *posture, 6);
+    // The posture the robot is taught near is one of its poses: within its joint limits (and their margin).
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      const std::string problem = JointAngleProblem(plan->nominal, static_cast<int>(j), q[j]);
+      if (!problem.empty()) {
+        map.Fail(posture->entry->line, map.PathOf(posture->entry->key) + "[" + std::to_string(j + 1) + "]", problem);
+      }
+    }
     std::copy(q.begin(), q.end(), options.teach_posture.begin());
   }
 }

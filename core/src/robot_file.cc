@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "rmc/core/input_bounds.h"
 #include "text_files.h"
 #include "yaml_fields.h"
 
@@ -30,6 +31,35 @@ using text_files::FormatNumber;
 constexpr FileKind kRobotFile = {"rmc-robot/1", "a robot file", "a robot file", "schema, name, ..."};
 // Far more than any robot file; it stops a mistaken path such as /dev/zero from reading forever.
 constexpr std::size_t kMaxFileBytes = 16u << 20;
+
+// ---------------------------------------------------------------------------------------------------------------
+// Physical bounds (input_bounds.h): a length or angle no robot has is refused at its line, so that forward
+// kinematics and the solvers never see it (a d of 1e300 m gives a flange at inf, and a Jacobian of nan).
+
+std::string LengthBoundText(double bound_m) { return "+-" + FormatNumber(bound_m) + " m"; }
+std::string AngleBoundText() {
+  return "+-" + FormatNumber(RadToDeg(kMaxRobotAngleRad)) + " deg (" + FormatNumber(kMaxRobotAngleRad / (2 * kPi)) +
+         " turns)";
+}
+
+// `value` (SI) of the entry of `base`, or a FieldError at its line when it is beyond +-bound. `bound_text` says the
+// bound in words for the message.
+double Bounded(const MapReader& map, const std::string& base, const Quantity& quantity, double value, double bound,
+               const std::string& bound_text) {
+  if (std::abs(value) <= bound) return value;
+  const std::optional<UnitEntry> found = FindWithUnit(map, base, quantity);
+  // A missing key reads as 0, within every bound: `found` is there.
+  map.Fail(*found->entry, "is " + Describe(found->entry->value) + ", beyond the physical bound of " + bound_text +
+                              " (docs/formats.md, \"Physical bounds\")");
+}
+
+double BoundedLength(const MapReader& map, const std::string& base, double value, double bound_m = kMaxRobotLengthM) {
+  return Bounded(map, base, kLength, value, bound_m, LengthBoundText(bound_m));
+}
+
+double BoundedAngle(const MapReader& map, const std::string& base, double value) {
+  return Bounded(map, base, kAngle, value, kMaxRobotAngleRad, AngleBoundText());
+}
 
 // ---------------------------------------------------------------------------------------------------------------
 // The parts of a robot file.
@@ -68,6 +98,12 @@ JointLimit ReadLimits(const MapReader& row) {
   JointLimit limit;
   limit.lower = found->unit.to_si(ReadNumber(row, entry.key, entry.value[0], entry.line));
   limit.upper = found->unit.to_si(ReadNumber(row, entry.key, entry.value[1], entry.line));
+  for (const double value : {limit.lower, limit.upper}) {
+    if (!(std::abs(value) <= kMaxRobotAngleRad)) {
+      row.Fail(entry, "must lie within the physical bound of " + AngleBoundText() + ", got " + Describe(entry.value) +
+                          " (docs/formats.md, \"Physical bounds\")");
+    }
+  }
   if (!(limit.lower < limit.upper)) {
     row.Fail(entry, "lower limit must be below upper, got " + Describe(entry.value[0]) + " and " +
                         Describe(entry.value[1]));
@@ -81,13 +117,15 @@ Link ReadLink(const MapReader& row, JointLimit* limit) {
   const bool hayati = ReadHayati(row);
   link.d_is_parameter = !hayati;
   link.beta_is_parameter = hayati;
-  link.theta_offset = OptionalQuantity(row, "theta_offset", kAngle);
+  link.theta_offset = BoundedAngle(row, "theta_offset", OptionalQuantity(row, "theta_offset", kAngle));
   // A Hayati row identifies beta, so d is only a constant of the geometry and is commonly zero.
-  link.d = hayati ? OptionalQuantity(row, "d", kLength)
-                  : RequiredQuantity(row, "d", kLength, " (only a 'parameterisation: hayati' row may leave d out)");
-  link.a = RequiredQuantity(row, "a", kLength);
-  link.alpha = RequiredQuantity(row, "alpha", kAngle);
-  link.beta = OptionalQuantity(row, "beta", kAngle);
+  link.d = BoundedLength(
+      row, "d",
+      hayati ? OptionalQuantity(row, "d", kLength)
+             : RequiredQuantity(row, "d", kLength, " (only a 'parameterisation: hayati' row may leave d out)"));
+  link.a = BoundedLength(row, "a", RequiredQuantity(row, "a", kLength));
+  link.alpha = BoundedAngle(row, "alpha", RequiredQuantity(row, "alpha", kAngle));
+  link.beta = BoundedAngle(row, "beta", OptionalQuantity(row, "beta", kAngle));
   *limit = ReadLimits(row);
   return link;
 }
@@ -131,8 +169,8 @@ void ReadFlange(const MapReader& file, RobotModel* model) {
   AddSpellings("a", kLength, &keys);
   AddSpellings("alpha", kAngle, &keys);
   flange.ExpectOnly(keys);
-  model->flange_a = OptionalQuantity(flange, "a", kLength);
-  model->flange_alpha = OptionalQuantity(flange, "alpha", kAngle);
+  model->flange_a = BoundedLength(flange, "a", OptionalQuantity(flange, "a", kLength));
+  model->flange_alpha = BoundedAngle(flange, "alpha", OptionalQuantity(flange, "alpha", kAngle));
 }
 
 void ReadTransform(const MapReader& file, const std::string& name, RigidTransformParameters* transform,
@@ -147,12 +185,14 @@ void ReadTransform(const MapReader& file, const std::string& name, RigidTransfor
   for (const char* angle : angles) AddSpellings(angle, kAngle, &keys);
   keys.push_back("identify");
   map.ExpectOnly(keys);
-  transform->x = OptionalQuantity(map, "x", kLength);
-  transform->y = OptionalQuantity(map, "y", kLength);
-  transform->z = OptionalQuantity(map, "z", kLength);
-  transform->roll = OptionalQuantity(map, "roll", kAngle);
-  transform->pitch = OptionalQuantity(map, "pitch", kAngle);
-  transform->yaw = OptionalQuantity(map, "yaw", kAngle);
+  // The base may stand farther from the world's origin than any link is long.
+  const double length_bound = name == "base" ? kMaxBaseOffsetM : kMaxRobotLengthM;
+  transform->x = BoundedLength(map, "x", OptionalQuantity(map, "x", kLength), length_bound);
+  transform->y = BoundedLength(map, "y", OptionalQuantity(map, "y", kLength), length_bound);
+  transform->z = BoundedLength(map, "z", OptionalQuantity(map, "z", kLength), length_bound);
+  transform->roll = BoundedAngle(map, "roll", OptionalQuantity(map, "roll", kAngle));
+  transform->pitch = BoundedAngle(map, "pitch", OptionalQuantity(map, "pitch", kAngle));
+  transform->yaw = BoundedAngle(map, "yaw", OptionalQuantity(map, "yaw", kAngle));
   const MapReader::Entry* identify = map.Find("identify");
   *is_parameter = identify != nullptr && ReadBool(map, *identify);
 }
@@ -173,7 +213,7 @@ double ReadRepeatability(const MapReader& file) {
     const UnitEntry found = *FindWithUnit(file, "repeatability", kLength);
     file.Fail(*found.entry, "must not be negative, got " + Describe(found.entry->value));
   }
-  return value;
+  return BoundedLength(file, "repeatability", value);
 }
 
 std::vector<std::string> FileKeys() {

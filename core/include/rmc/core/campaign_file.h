@@ -25,12 +25,19 @@ struct CampaignTruth {
 };
 
 // Reads and validates a measurement file; throws CampaignFileError. Checks: the format line, every field's type and
-// finiteness, joint count 6, placement references, step 0 present for every used placement, no duplicate
-// (placement, step), a file that ends in the middle of a row or before its "end" line (a truncated recording).
+// finiteness, offsets the measurement head can measure (docs/formats.md, "Physical bounds"), joint count 6,
+// placement references, step 0 present for every used placement, no duplicate (placement, step), a file that ends
+// in the middle of a row or before its "end" line (a truncated recording).
 // Placements keep their pivot turns (a table of their own in the file). ParseCampaign: source_name stands for the
 // file name in messages.
 Campaign LoadCampaignFile(const std::string& path);
 Campaign ParseCampaign(const std::string& text, const std::string& source_name);
+
+// The same, checked against the robot the campaign was taken with (what rmc-solve reads): the robot line must name
+// robot.name, the robot must have six joints, and every joint angle must lie within the robot's joint limits
+// widened by kJointLimitMarginRad (input_bounds.h). The file alone cannot know the limits.
+Campaign LoadCampaignFile(const std::string& path, const RobotModel& robot);
+Campaign ParseCampaign(const std::string& text, const std::string& source_name, const RobotModel& robot);
 
 // Text of a measurement file (17 significant digits: a round trip gives the same doubles). Throws
 // std::invalid_argument for a campaign the file could not hold or that would not load again (a name with a comma,

@@ -32,6 +32,7 @@ struct CampaignPlan {
   // How the deviations were made, for reports: "random (length 0.0001 m, angle 0.0001 rad, seed 7)" or
   // "table tests/data/seed-tables.csv, column table3_specified, scale 1e-06".
   std::string deviation_source;
+  std::string deviation_table_path;  // the table the deviations were read from, as resolved; "" for random ones
   SimulationOptions simulation;  // noise, seed, placement errors, teach posture
   std::vector<RulerPlacement> placements;
 };
