@@ -310,6 +310,162 @@ TEST_F(ToolsTest, SolveRefusesMismatchedOrUnknownInput) {
   EXPECT_THAT(same.err, HasSubstr("same file"));
 }
 
+// ---------------------------------------------------------------------------------------------------------------
+// Impossible input is bad input (issue 12): exit 2, "FILE:LINE: FIELD: problem", nothing written.
+
+// `text` with cell `cell` (0: the record type) of its line starting with `prefix` set to `value`; *line is that
+// line's 1-based number.
+std::string WithCell(const std::string& text, const std::string& prefix, std::size_t cell, const std::string& value,
+                     int* line) {
+  std::istringstream in(text);
+  std::string out, row;
+  int number = 0;
+  *line = 0;
+  while (std::getline(in, row)) {
+    ++number;
+    if (*line == 0 && row.rfind(prefix, 0) == 0) {
+      *line = number;
+      std::vector<std::string> cells;
+      std::stringstream split(row);
+      for (std::string item; std::getline(split, item, ',');) cells.push_back(item);
+      cells.at(cell) = value;
+      row.clear();
+      for (const std::string& c : cells) row += (row.empty() ? "" : ",") + c;
+    }
+    out += row + "\n";
+  }
+  EXPECT_NE(*line, 0) << "no line starts with " << prefix;
+  return out;
+}
+
+TEST_F(ToolsTest, SolveRefusesImpossibleCampaignValuesAndWritesNothing) {
+  SimulateLabPlan();
+  const std::string campaign = ReadText(dir_ / "campaign.csv");
+  struct Case {
+    std::size_t cell;
+    std::string value, field, problem;
+  };
+  // Cells of a ruler row: 4..9 the joint angles, 10..12 the offsets. Placement 1, step 5 of the lab plan.
+  const std::vector<Case> cases = {
+      {10, "1e18", "ruler.offset_x_m", "is 1e18 m, beyond what the measurement head can measure"},
+      {12, "1e18", "ruler.offset_z_m", "is 1e18 m, beyond what the measurement head can measure"},
+      {4, "1.8e308", "ruler.q1_rad", "is out of the range of a double"},
+      {4, "1.7e308", "ruler.q1_rad", "beyond joint 1's limits [-175, 175] deg"},
+      // 126 deg on joint 5, whose limits are +-105 deg.
+      {8, "2.2", "ruler.q5_rad", "is 2.2 rad (126.051 deg), beyond joint 5's limits [-105, 105] deg of robot "
+                                 "'crs_a465' by more than the 1 deg margin"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.field + " = " + c.value);
+    int line = 0;
+    WriteText(dir_ / "bad.csv", WithCell(campaign, "ruler,1,5,", c.cell, c.value, &line));
+    const Outcome solve = Run("rmc-solve", {"bad.csv", "--robot", "nominal.yaml", "--out-robot", "calibrated.yaml",
+                                            "--json"});
+    EXPECT_EQ(solve.exit_code, 2) << solve.err;
+    EXPECT_EQ(solve.err.rfind("rmc-solve: bad.csv:" + std::to_string(line) + ": " + c.field + ": ", 0), 0u)
+        << solve.err;
+    EXPECT_THAT(solve.err, HasSubstr(c.problem));
+    EXPECT_TRUE(solve.out.empty()) << solve.out;
+    EXPECT_FALSE(fs::exists(dir_ / "calibrated.yaml"));
+  }
+}
+
+TEST_F(ToolsTest, NoToolWritesOverItsInput) {
+  SimulateLabPlan();
+  const std::string campaign = ReadText(dir_ / "campaign.csv");
+  const std::string robot = ReadText(dir_ / "nominal.yaml");
+  // The issue's case, and the same file under other names: ./campaign.csv, a hard link.
+  fs::create_hard_link(dir_ / "campaign.csv", dir_ / "linked.csv");
+  const std::vector<std::string> outputs = {"campaign.csv", "./campaign.csv", "linked.csv",
+                                           "../" + dir_.filename().string() + "/nominal.yaml"};
+  for (const std::string& out : outputs) {
+    SCOPED_TRACE(out);
+    const Outcome solve = Run("rmc-solve", {"campaign.csv", "--robot", "nominal.yaml", "--out-robot", out});
+    EXPECT_EQ(solve.exit_code, 2) << solve.err;
+    EXPECT_THAT(solve.err, HasSubstr("rmc-solve: --out-robot '" + out + "' and "));
+    EXPECT_THAT(solve.err, HasSubstr("name the same file: an output must not overwrite an input"));
+    EXPECT_TRUE(solve.out.empty()) << solve.out;
+  }
+  const Outcome truth = Run("rmc-solve", {"campaign.csv", "--robot", "nominal.yaml", "--truth", "truth.csv",
+                                          "--out-robot", "truth.csv"});
+  EXPECT_EQ(truth.exit_code, 2) << truth.err;
+  EXPECT_THAT(truth.err, HasSubstr("and --truth 'truth.csv' name the same file"));
+
+  // rmc-sim: the nominal robot over the robot file the plan reads.
+  std::string plan = ReadText(kLabPlan);
+  const std::string from = "robot: ../robots/crs_a465.yaml";
+  plan.replace(plan.find(from), from.size(), "robot: nominal.yaml");
+  WriteText(dir_ / "plan.yaml", plan);
+  const Outcome sim = Run("rmc-sim", {"plan.yaml", "--out", "c2.csv", "--truth", "t2.csv", "--nominal-robot",
+                                      "./nominal.yaml"});
+  EXPECT_EQ(sim.exit_code, 2) << sim.err;
+  EXPECT_THAT(sim.err, HasSubstr("rmc-sim: --nominal-robot './nominal.yaml' and the plan's robot file"));
+  EXPECT_FALSE(fs::exists(dir_ / "c2.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "t2.csv"));
+  const Outcome sim_plan = Run("rmc-sim", {"plan.yaml", "--out", "plan.yaml", "--truth", "t2.csv"});
+  EXPECT_EQ(sim_plan.exit_code, 2) << sim_plan.err;
+  EXPECT_THAT(sim_plan.err, HasSubstr("--out 'plan.yaml' and the plan 'plan.yaml' name the same file"));
+
+  // rmc-export and rmc-design: the robot file, the plan.
+  const Outcome yaml = Run("rmc-export", {"nominal.yaml", "--yaml", "./nominal.yaml"});
+  EXPECT_EQ(yaml.exit_code, 2) << yaml.err;
+  EXPECT_THAT(yaml.err, HasSubstr("name the same file"));
+  const Outcome design = Run("rmc-design", {"plan.yaml", "--choose", "2", "--out", "plan.yaml"});
+  EXPECT_EQ(design.exit_code, 2) << design.err;
+  EXPECT_THAT(design.err, HasSubstr("--out 'plan.yaml' and the plan 'plan.yaml' name the same file"));
+
+  // Every input as it was.
+  EXPECT_EQ(ReadText(dir_ / "campaign.csv"), campaign);
+  EXPECT_EQ(ReadText(dir_ / "nominal.yaml"), robot);
+  EXPECT_EQ(ReadText(dir_ / "plan.yaml"), plan);
+}
+
+// A robot file with a length no robot has: the issue's d_m = 1.8e308 and a double one, 1e300, which put the flange
+// at inf and the Jacobian at nan before they were refused. fk and jacobian print nothing then.
+TEST_F(ToolsTest, KinematicsRefusesImpossibleRobotsAndJointAngles) {
+  std::string robot = ReadText(kSourceDir + "/config/robots/crs_a465.yaml");
+  const std::string from = "d_m: 0.3302, a_m: 0, alpha_deg: -90";
+  const std::size_t at = robot.find(from);
+  ASSERT_NE(at, std::string::npos);
+  const std::string line =
+      std::to_string(1 + std::count(robot.begin(), robot.begin() + static_cast<long>(at), '\n'));
+  for (const std::string d : {"1.8e308", "1e300"}) {
+    std::string bad = robot;
+    bad.replace(at, from.size(), "d_m: " + d + ", a_m: 0, alpha_deg: -90");
+    WriteText(dir_ / "big.yaml", bad);
+    for (const std::string command : {"fk", "jacobian"}) {
+      SCOPED_TRACE(command + " with d_m = " + d);
+      const Outcome kin = Run("rmc-kin", {command, "--robot", "big.yaml", "--json", "0", "0", "0", "0", "0", "0"});
+      EXPECT_EQ(kin.exit_code, 2) << kin.err;
+      EXPECT_EQ(kin.err.rfind("rmc-kin: big.yaml:" + line + ": joints[1].d_m: ", 0), 0u) << kin.err;
+      EXPECT_TRUE(kin.out.empty()) << kin.out;
+    }
+  }
+  // Joint angles beyond the limits and their 1 deg margin are no pose of the robot; within the margin fk says so.
+  const std::string a465 = kSourceDir + "/config/robots/crs_a465.yaml";
+  const Outcome beyond = Run("rmc-kin", {"fk", "--robot", a465, "--deg", "0", "0", "111.5", "0", "0", "0"});
+  EXPECT_EQ(beyond.exit_code, 2) << beyond.err;
+  EXPECT_EQ(beyond.err.rfind("rmc-kin: fk: q3: is 1.946", 0), 0u) << beyond.err;
+  EXPECT_THAT(beyond.err, HasSubstr("(111.5 deg), beyond joint 3's limits [-110, 110] deg"));
+  EXPECT_TRUE(beyond.out.empty());
+  const Outcome huge = Run("rmc-kin", {"jacobian", "--robot", a465, "1.7e308", "0", "0", "0", "0", "0"});
+  EXPECT_EQ(huge.exit_code, 2) << huge.err;
+  EXPECT_THAT(huge.err, HasSubstr("rmc-kin: jacobian: q1: is 1.7e+308 rad, beyond joint 1's limits"));
+  const Outcome margin = Run("rmc-kin", {"fk", "--robot", a465, "--deg", "--json", "0", "0", "110.5", "0", "0", "0"});
+  ASSERT_EQ(margin.exit_code, 0) << margin.err;
+  EXPECT_FALSE(nlohmann::json::parse(margin.out)["within_limits"].get<bool>());
+}
+
+TEST_F(ToolsTest, PlanTeachPostureBeyondTheLimitsIsBadInput) {
+  const auto [plan, line] =
+      LabPlanWith("teach_posture_rad: [0, 0.3, 1.2, 0, 1.0, 0]", "teach_posture_rad: [0, 0.3, 1.2, 0, 1.0, 1e18]");
+  const Outcome sim = Run("rmc-sim", {plan, "--out", "campaign.csv", "--truth", "truth.csv"});
+  EXPECT_EQ(sim.exit_code, 2) << sim.err;
+  EXPECT_THAT(sim.err, HasSubstr(plan + ":" + std::to_string(line) +
+                                 ": simulation.teach_posture_rad[6]: is 1e+18 rad (5.72958e+19 deg), beyond joint 6's"));
+  EXPECT_FALSE(fs::exists(dir_ / "campaign.csv"));
+}
+
 // rmc-design: a plan of chosen placements that rmc-sim simulates, figures that agree with the table, and bad
 // input refused before anything is simulated or written.
 TEST_F(ToolsTest, DesignWritesAPlanOfTheChosenPlacementsThatSimulates) {

@@ -4,10 +4,13 @@
 #pragma once
 
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <system_error>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -46,6 +49,52 @@ inline std::optional<int> Parse(CLI::App& app, const std::string& program, int a
     return kExitBadInput;
   }
   return std::nullopt;
+}
+
+// A file a tool reads or writes, with what names it on the command line ("--out-robot", "the campaign"), for
+// messages.
+struct NamedPath {
+  std::string name;
+  std::string path;  // "" when the option was not given
+};
+
+// Whether two paths name one file: the same inode when both exist (./a and a, a hard link, a symbolic link), else
+// the same path once made absolute and normal, symbolic links of its folders resolved (an output not written yet).
+inline bool SameFile(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (fs::equivalent(a, b, error)) return true;
+  const auto normal = [](const std::string& path) {
+    std::error_code ignored;
+    // Absolute first: weakly_canonical leaves a relative path of which nothing exists as it is.
+    const fs::path absolute = fs::absolute(path, ignored).lexically_normal();
+    const fs::path canonical = fs::weakly_canonical(absolute, ignored);
+    return ignored ? absolute : canonical;
+  };
+  return normal(a) == normal(b);
+}
+
+// Refuses (BadInput), before anything is written, an output that names one of the inputs, or another output: a
+// tool must never write over what it reads (rmc-solve --out-robot naming the campaign file would replace the
+// measurements with a robot file), and two outputs in one file would leave only one of them. Empty paths are
+// options not given and are skipped.
+inline void RequireOutputsApart(const std::vector<NamedPath>& inputs, const std::vector<NamedPath>& outputs) {
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    const NamedPath& output = outputs[k];
+    if (output.path.empty()) continue;
+    for (const NamedPath& input : inputs) {
+      if (!input.path.empty() && SameFile(output.path, input.path)) {
+        throw BadInput(output.name + " '" + output.path + "' and " + input.name + " '" + input.path +
+                       "' name the same file: an output must not overwrite an input");
+      }
+    }
+    for (std::size_t other = k + 1; other < outputs.size(); ++other) {
+      if (!outputs[other].path.empty() && SameFile(output.path, outputs[other].path)) {
+        throw BadInput(output.name + " and " + outputs[other].name + " name the same file '" + output.path +
+                       "': each output needs its own");
+      }
+    }
+  }
 }
 
 // The exit code of `run()`; an exception it throws is reported as "PROGRAM: what()" and exits with kExitBadInput

@@ -23,6 +23,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "rmc/vision/camera_calibration.h"
 #include "rmc/vision/camera_file.h"
 #include "rmc/vision/camera_model.h"
@@ -189,10 +191,9 @@ void CheckArguments(const CalibrateArguments& arguments) {
   if (!date.empty() && !iso_date) {
     throw BadInput("--date must be YYYY-MM-DD, got '" + arguments.date + "'");
   }
-  const fs::path out = fs::absolute(arguments.out_path).lexically_normal();
-  for (const std::string& image : arguments.images) {
-    if (fs::absolute(image).lexically_normal() == out) throw BadInput("--out names the input image '" + image + "'");
-  }
+  std::vector<cli::NamedPath> inputs = {{"--sensor-from", arguments.sensor_path}};
+  for (const std::string& image : arguments.images) inputs.push_back({"the input image", image});
+  cli::RequireOutputsApart(inputs, {{"--out", arguments.out_path}});
 }
 
 std::vector<CalibrationImage> DetectAll(const CalibrateArguments& arguments, const Checkerboard& board,
@@ -325,7 +326,9 @@ int RunCalibrate(const CalibrateArguments& arguments) {
     }
   }
   if (arguments.json) {
-    std::cout << CalibrationJson(result, board, arguments.out_path).dump(2) << "\n";
+    const nlohmann::json j = CalibrationJson(result, board, arguments.out_path);
+    cli::RequireFinite(j, kProgram);
+    std::cout << j.dump(2) << "\n";
   } else {
     PrintCalibration(result, arguments.out_path);
   }
@@ -447,6 +450,7 @@ int RunRender(const RenderArguments& arguments) {
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs(kProgram);  // before any library can log
   CLI::App app{"rmc-camcal: calibrates a camera from checkerboard images and writes its camera file "
                "(docs/vision.md, \"Camera calibration\"). Exit codes: 0 done, 1 no calibration, 2 bad input."};
   CalibrateArguments calibrate;

@@ -19,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "rmc/core/campaign_plan.h"
 #include "rmc/core/experiment_design.h"
 
@@ -180,6 +182,10 @@ int Run(const Options& options) {
   } catch (const CampaignPlanError& e) {
     throw BadInput(e.what());
   }
+  cli::RequireOutputsApart({{"the plan", options.plan_path},
+                            {"the plan's robot file", plan.robot_path},
+                            {"the plan's deviation table", plan.deviation_table_path}},
+                           {{"--out", options.out_path}});
   DesignOptions design;
   design.simulation = plan.simulation;
   design.validation_configurations = options.validation;
@@ -235,10 +241,8 @@ int Run(const Options& options) {
           << " objective.\nPredicted validation RMS (tool position, rigid motion removed): "
           << as_is_figures.predicted_rms_m * 1e6 << " um for the source plan, "
           << choice.figures.back().predicted_rms_m * 1e6 << " um for this one (docs/experiment-design.md).";
-  if (!options.out_path.empty()) SavePlanWithPlacements(options.plan_path, chosen, comment.str(), options.out_path);
-
-  if (options.json) {
-    nlohmann::json j;
+  nlohmann::json j;
+  {
     j["plan"] = options.plan_path;
     j["objective"] = options.objective;
     j["candidates"] = candidates.size();
@@ -262,6 +266,11 @@ int Run(const Options& options) {
     for (int k = 0; k < n; ++k) sigma[evaluator.parameter_names()[k]] = choice.figures.back().predicted_sigma[k];
     j["predicted_sigma"] = sigma;
     j["out"] = options.out_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.out_path);
+  }
+  // Every number printed below, in whichever form, is one of these; checked before the plan is written.
+  cli::RequireFinite(j, "rmc-design");
+  if (!options.out_path.empty()) SavePlanWithPlacements(options.plan_path, chosen, comment.str(), options.out_path);
+  if (options.json) {
     std::cout << j.dump(2) << "\n";
     return 0;
   }
@@ -290,6 +299,7 @@ int Run(const Options& options) {
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-design");  // before any library can log
   CLI::App app{"rmc-design: chooses ruler placements that maximise an observability index and writes them as a "
                "campaign plan (docs/experiment-design.md). Exit codes: 0 done, 1 failure, 2 bad input."};
   Options options;

@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "rmc/core/robot_file.h"
 #include "rmc/exports/dh_table.h"
 #include "rmc/exports/urdf.h"
@@ -78,6 +80,7 @@ int Run(const Options& options) {
     std::cout << text;  // to standard output, and nothing else there
     return 0;
   }
+  cli::RequireOutputsApart({{"the robot file", options.robot_path}}, {{"the output", out_path}});
   text_files::SaveTextAtomically(format, text, out_path);
   if (format == "yaml") {
     // What the robot-file writer promises (loadable again, the same doubles) is checked before anyone relies on it.
@@ -91,6 +94,7 @@ int Run(const Options& options) {
   summary["format"] = format;
   summary["out"] = out_path;
   if (options.json) {
+    cli::RequireFinite(summary, "rmc-export");
     std::cout << summary.dump(2) << "\n";
   } else {
     std::cout << "wrote " << out_path << ": " << format << " of " << model.name << "\n";
@@ -99,6 +103,7 @@ int Run(const Options& options) {
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-export");  // before any library can log
   CLI::App app{"rmc-export: a robot file as URDF, a DH or modified-DH table, or rmc YAML (docs/exports.md). Exit "
                "codes: 0 done, 1 output not written, 2 bad input."};
   Options options;

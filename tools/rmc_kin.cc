@@ -10,7 +10,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "library_logs.h"
+#include "finite_output.h"
 #include "rmc/core/forward_kinematics.h"
+#include "rmc/core/input_bounds.h"
 #include "rmc/core/inverse_kinematics.h"
 #include "rmc/core/jacobian.h"
 #include "rmc/core/parameters.h"
@@ -70,6 +73,9 @@ std::vector<double> JointAngles(const RobotModel& model, const std::vector<doubl
   for (size_t i = 0; i < values.size(); ++i) {
     if (!std::isfinite(values[i])) throw BadInput(std::string(what) + ": joint " + std::to_string(i + 1) + " is not a finite number");
     q[i] = units.AngleIn(values[i]);
+    // Beyond the limits (and their small margin, input_bounds.h) is no pose of this robot.
+    const std::string problem = JointAngleProblem(model, static_cast<int>(i), q[i]);
+    if (!problem.empty()) throw BadInput(std::string(what) + ": q" + std::to_string(i + 1) + ": " + problem);
   }
   return q;
 }
@@ -97,24 +103,26 @@ int RunFk(const Options& options, const Units& units) {
   const Kinematics fk(model);
   const Frame<double> flange = fk.Flange(q.data());
   const Frame<double> tool = fk.Tool(q.data());
+  const std::vector<Frame<double>> frames = fk.AllFrames(q.data());
+  nlohmann::json j;
+  j["robot"] = model.name;
+  j["units"] = {{"length", units.length()}, {"angle", units.angle()}};
+  j["q"] = options.values;
+  j["flange"] = FrameJson(flange, units);
+  j["tool"] = FrameJson(tool, units);
+  j["within_limits"] = WithinJointLimits(model, q.data());
+  j["joint_origins"] = nlohmann::json::array();
+  for (const Frame<double>& f : frames)
+    j["joint_origins"].push_back({units.LengthOut(f.p.x()), units.LengthOut(f.p.y()), units.LengthOut(f.p.z())});
+  // Every number printed below, in whichever form, is one of these.
+  cli::RequireFinite(j, "fk");
   if (options.pose_only) {
     const Vec3<double> rpy = RollPitchYaw(tool.R);
     std::printf("%.17g %.17g %.17g %.17g %.17g %.17g\n", units.LengthOut(tool.p.x()), units.LengthOut(tool.p.y()),
                 units.LengthOut(tool.p.z()), units.AngleOut(rpy.x()), units.AngleOut(rpy.y()), units.AngleOut(rpy.z()));
     return 0;
   }
-  const std::vector<Frame<double>> frames = fk.AllFrames(q.data());
   if (options.json) {
-    nlohmann::json j;
-    j["robot"] = model.name;
-    j["units"] = {{"length", units.length()}, {"angle", units.angle()}};
-    j["q"] = options.values;
-    j["flange"] = FrameJson(flange, units);
-    j["tool"] = FrameJson(tool, units);
-    j["within_limits"] = WithinJointLimits(model, q.data());
-    j["joint_origins"] = nlohmann::json::array();
-    for (const Frame<double>& f : frames)
-      j["joint_origins"].push_back({units.LengthOut(f.p.x()), units.LengthOut(f.p.y()), units.LengthOut(f.p.z())});
     std::cout << j.dump(2) << "\n";
     return 0;
   }
@@ -165,7 +173,7 @@ int RunIk(const Options& options, const Units& units) {
   } else {
     result = ik->SolveAll(target);
   }
-  if (options.json) {
+  {
     nlohmann::json j;
     j["robot"] = model.name;
     j["units"] = {{"length", units.length()}, {"angle", units.angle()}};
@@ -183,8 +191,11 @@ int RunIk(const Options& options, const Units& units) {
       js["orientation_error_rad"] = s.orientation_error_rad;
       j["solutions"].push_back(js);
     }
-    std::cout << j.dump(2) << "\n";
-  } else {
+    // Every number printed below, in whichever form, is one of these.
+    cli::RequireFinite(j, "ik");
+    if (options.json) std::cout << j.dump(2) << "\n";
+  }
+  if (!options.json) {
     std::printf("robot %s: %s (%s), %zu solution(s)\n", model.name.c_str(), IkStatusName(result.status),
                 result.message.c_str(), result.solutions.size());
     if (!result.solutions.empty()) {
@@ -226,7 +237,7 @@ int RunJacobian(const Options& options, const Units& units) {
   int rank = 0;
   for (int i = 0; i < sv.size(); ++i) rank += sv[i] > tolerance ? 1 : 0;
   const char* rows[] = {"dx [m]", "dy [m]", "dz [m]", "rx [rad]", "ry [rad]", "rz [rad]"};
-  if (options.json) {
+  {
     nlohmann::json j;
     j["robot"] = model.name;
     j["kind"] = options.identification ? "identification" : "geometric";
@@ -240,8 +251,12 @@ int RunJacobian(const Options& options, const Units& units) {
     }
     j["singular_values"] = std::vector<double>(sv.data(), sv.data() + sv.size());
     j["rank"] = rank;
-    std::cout << j.dump(2) << "\n";
-    return 0;
+    // Every number printed below, in whichever form, is one of these.
+    cli::RequireFinite(j, "jacobian");
+    if (options.json) {
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    }
   }
   std::printf("robot %s: %s Jacobian, %d x %d, rank %d (singular values above %.1e)\n", model.name.c_str(),
               options.identification ? "identification" : "geometric", static_cast<int>(J.rows()),
@@ -260,6 +275,7 @@ int RunJacobian(const Options& options, const Units& units) {
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-kin");  // before any library can log
   CLI::App app{"rmc-kin: kinematics of a robot file (forward, inverse, Jacobians). Exit codes: 0 done, "
                "1 no answer (unreachable), 2 bad input."};
   app.require_subcommand(1);

@@ -18,6 +18,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "vision_inputs.h"
 #include "rmc/vision/camera_file.h"
 #include "rmc/vision/output_files.h"
@@ -187,6 +189,9 @@ std::string AnnotationPath(const Options& o, const std::string& image) {
 
 void CheckAnnotate(const Options& o) {
   if (o.annotate.empty()) return;
+  std::vector<cli::NamedPath> inputs = {{"--camera", o.camera_path}, {"--ruler", o.ruler_path}};
+  for (const std::string& image : o.images) inputs.push_back({"the input image", image});
+  for (const std::string& image : o.images) cli::RequireOutputsApart(inputs, {{"--annotate", AnnotationPath(o, image)}});
   if (std::filesystem::is_directory(o.annotate)) return;
   if (o.images.size() > 1) {
     throw BadInput("--annotate '" + o.annotate + "': with several images it must be an existing directory");
@@ -246,12 +251,14 @@ int Run(const Options& o) {
     j["camera"] = {{"file", o.camera_path}, {"name", camera.name}};
     j["ruler"] = {{"file", o.ruler_path}, {"name", ruler.name}, {"pitch_m", ruler.pitch_m}};
     j["frames"] = frames;
+    cli::RequireFinite(j, "rmc-measure");
     std::cout << j.dump(2) << "\n";
   }
   return all_measured && all_written ? 0 : cli::kExitFailure;
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-measure");  // before any library can log
   CLI::App app{"rmc-measure: measures camera images of the ruler: the graduation nearest the image centre, the "
                "offsets along the ruler and from its straight edge, the rotation (docs/vision.md, \"Measurement\"). "
                "Exit codes: 0 every image measured, 1 some could not be, 2 bad input."};

@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "rmc/core/campaign_plan.h"
 #include "rmc/core/campaign_simulation.h"
 #include "rmc/core/forward_kinematics.h"
@@ -108,6 +110,10 @@ int RunRuler(const Options& options) {
   } catch (const CampaignPlanError& e) {
     throw BadInput(e.what());
   }
+  cli::RequireOutputsApart({{"the plan", options.plan_path},
+                            {"the plan's robot file", plan.robot_path},
+                            {"--robot", options.robot_path}},
+                           {{"--out", options.out_path}});
   const RobotModel robot = exports::LoadRobotOrBadInput(options.robot_path);
   RequireSixJoints(robot, options.robot_path);
   if (robot.name != plan.nominal.name) {
@@ -171,6 +177,7 @@ int RunRuler(const Options& options) {
     j["taught_offset_from_plan_m"] = taught_offset_m;
     j["joints_deg"] = nlohmann::json::array();
     for (const JointVector& q : program.path) j["joints_deg"].push_back(DegreesJson(joints.ToControllerDeg(q)));
+    cli::RequireFinite(j, "rmc-plan");
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("wrote %s: %s, %zu images (reference, %d steps along the ruler, %d pivot turns)\n",
@@ -181,6 +188,9 @@ int RunRuler(const Options& options) {
 }
 
 int RunCompensate(const Options& options) {
+  cli::RequireOutputsApart(
+      {{"--robot", options.robot_path}, {"--calibrated", options.calibrated_path}, {"the poses", options.poses_path}},
+      {{"--out", options.out_path}});
   const RobotModel nominal = exports::LoadRobotOrBadInput(options.robot_path);
   const RobotModel calibrated = exports::LoadRobotOrBadInput(options.calibrated_path);
   RequireSixJoints(nominal, options.robot_path);
@@ -227,6 +237,7 @@ int RunCompensate(const Options& options) {
                               {"position_error_m", t.position_error_m},
                               {"orientation_error_rad", t.orientation_error_rad}});
     }
+    cli::RequireFinite(j, "rmc-plan");
     std::cout << j.dump(2) << "\n";
   } else {
     std::printf("wrote %s: %zu compensated targets (inverse kinematics of the calibrated robot to %.1e m)\n",
@@ -247,6 +258,7 @@ void AddJointConvention(CLI::App* sub, Options& options) {
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-plan");  // before any library can log
   CLI::App app{"rmc-plan: off-line programs from rmc's models (docs/exports.md). Exit codes: 0 done, 1 no result "
                "(unreachable step or pose, unwritable file), 2 bad input."};
   app.require_subcommand(1);

@@ -16,6 +16,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "vision_inputs.h"
 #include "rmc/core/rigid_transform.h"
 #include "rmc/vision/camera_file.h"
@@ -157,10 +159,8 @@ void CheckOutputs(const Options& o) {
   if (!vision::CanWriteImage(o.image_path)) {
     throw BadInput("--out '" + o.image_path + "': the extension names no image format that can be written (use .png)");
   }
-  if (!o.truth_path.empty() && std::filesystem::absolute(o.truth_path).lexically_normal() ==
-                                   std::filesystem::absolute(o.image_path).lexically_normal()) {
-    throw BadInput("--out and --truth name the same file '" + o.image_path + "'");
-  }
+  cli::RequireOutputsApart({{"--ruler", o.ruler_path}, {"--camera", o.camera_path}},
+                           {{"--out", o.image_path}, {"--truth", o.truth_path}});
 }
 
 int Run(const Options& o) {
@@ -192,6 +192,7 @@ int Run(const Options& o) {
     summary["truth_file"] = o.truth_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(o.truth_path);
     summary["graduations_in_view"] = frame.truth.graduations.size();
     summary["edge_visible"] = frame.truth.edge_visible;
+    cli::RequireFinite(summary, "rmc-render");
     std::cout << summary.dump(2) << "\n";
   } else {
     std::printf("wrote %s (%d x %d px)%s%s\n", o.image_path.c_str(), camera.width_px, camera.height_px,
@@ -213,6 +214,7 @@ void CheckGroups(const std::vector<std::vector<double>>& groups, std::size_t siz
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-render");  // before any library can log
   CLI::App app{"rmc-render: renders the 8-bit image the synthetic ruler camera sees at a pose, and its exact truth "
                "(docs/vision.md). Exit codes: 0 done, 1 failure (unwritable file), 2 bad input."};
   Options o;

@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <stdexcept>
 #include <string>
@@ -16,6 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "rmc/core/campaign_file.h"
 #include "rmc/core/campaign_plan.h"
 #include "rmc/core/campaign_simulation.h"
@@ -40,21 +41,14 @@ struct Options {
 
 int Images(const RulerPlacement& p) { return 1 + p.steps + static_cast<int>(p.pivot_turns_rad.size()); }
 
-// Two of the output options naming one file would leave one of them overwritten by the other.
-void CheckDistinctOutputs(const Options& options) {
-  std::vector<std::pair<std::string, std::string>> outputs = {{"--out", options.campaign_path},
-                                                              {"--truth", options.truth_path}};
-  if (!options.nominal_path.empty()) outputs.push_back({"--nominal-robot", options.nominal_path});
-  for (size_t i = 0; i < outputs.size(); ++i) {
-    for (size_t j = i + 1; j < outputs.size(); ++j) {
-      const std::filesystem::path a = std::filesystem::absolute(outputs[i].second).lexically_normal();
-      const std::filesystem::path b = std::filesystem::absolute(outputs[j].second).lexically_normal();
-      if (a == b) {
-        throw BadInput(outputs[i].first + " and " + outputs[j].first + " name the same file '" + outputs[i].second +
-                       "'");
-      }
-    }
-  }
+// No output may name an input (the plan, its robot file, its deviation table) or another output.
+void CheckOutputsApart(const Options& options, const CampaignPlan& plan) {
+  cli::RequireOutputsApart({{"the plan", options.plan_path},
+                            {"the plan's robot file", plan.robot_path},
+                            {"the plan's deviation table", plan.deviation_table_path}},
+                           {{"--out", options.campaign_path},
+                            {"--truth", options.truth_path},
+                            {"--nominal-robot", options.nominal_path}});
 }
 
 // Writes every output, each atomically; when one fails, the ones this run already wrote are removed, so that a
@@ -143,13 +137,13 @@ void PrintSummary(const Options& options, const CampaignPlan& plan, const Simula
 }
 
 int Run(const Options& options) {
-  CheckDistinctOutputs(options);
   CampaignPlan plan;
   try {
     plan = LoadCampaignPlan(options.plan_path);
   } catch (const CampaignPlanError& e) {
     throw BadInput(e.what());
   }
+  CheckOutputsApart(options, plan);
   if (options.has_seed) plan.simulation.seed = options.seed;
   SimulatedCampaign simulated;
   try {
@@ -172,7 +166,9 @@ int Run(const Options& options) {
     return cli::kExitFailure;
   }
   if (options.json) {
-    std::cout << SummaryJson(options, plan, simulated).dump(2) << "\n";
+    const nlohmann::json j = SummaryJson(options, plan, simulated);
+    cli::RequireFinite(j, "rmc-sim");
+    std::cout << j.dump(2) << "\n";
   } else {
     PrintSummary(options, plan, simulated);
   }
@@ -180,6 +176,7 @@ int Run(const Options& options) {
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-sim");  // before any library can log
   CLI::App app{"rmc-sim: simulates the ruler campaign of a campaign plan (docs/plan-format.md) and writes the "
                "campaign and truth files (docs/formats.md). Exit codes: 0 done, 1 failure (unreachable placement, "
                "unwritable file), 2 bad input."};

@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
+#include "finite_output.h"
+#include "library_logs.h"
 #include "rmc/core/calibration.h"
 #include "rmc/core/campaign_file.h"
 #include "rmc/core/campaign_simulation.h"
@@ -139,15 +141,7 @@ void LoadFromLog(const Options& options, Inputs* in) {
 
 Inputs LoadInputs(const Options& options) {
   Inputs in;
-  if (options.lcm_log) {
-    LoadFromLog(options, &in);
-  } else {
-    try {
-      in.campaign = LoadCampaignFile(options.campaign_path);
-    } catch (const CampaignFileError& e) {
-      throw BadInput(e.what());
-    }
-  }
+  if (options.lcm_log) LoadFromLog(options, &in);
   if (!options.robot_path.empty()) {
     try {
       in.nominal = LoadRobotFile(options.robot_path);
@@ -156,6 +150,14 @@ Inputs LoadInputs(const Options& options) {
     }
   } else if (!options.lcm_log) {
     throw BadInput("--robot is required (it may be left out only with --lcm-log)");
+  }
+  if (!options.lcm_log) {
+    // Read against the robot, so that a joint angle beyond its limits is refused at its line.
+    try {
+      in.campaign = LoadCampaignFile(options.campaign_path, in.nominal);
+    } catch (const CampaignFileError& e) {
+      throw BadInput(e.what());
+    }
   }
   if (in.campaign.robot_name != in.nominal.name) {
     throw BadInput(options.campaign_path + ": the campaign is of robot '" + in.campaign.robot_name +
@@ -620,6 +622,11 @@ void SaveCalibrated(const Options& options, const CalibrationResult& result) {
 
 int Run(const Options& options) {
   CheckMethod(options);
+  cli::RequireOutputsApart({{options.lcm_log ? "the LCM log" : "the campaign", options.campaign_path},
+                            {"--robot", options.robot_path},
+                            {"--truth", options.truth_path},
+                            {"--rmcd-config", options.rmcd_config_path}},
+                           {{"--out-robot", options.out_robot_path}, {"--report", options.report_dir}});
   CheckOutputFolder(options.out_robot_path);
   if (!options.report_dir.empty()) {
     try {
@@ -649,6 +656,8 @@ int Run(const Options& options) {
     report.validation = ValidateAccuracy(in.nominal, result.calibrated, *in.actual, validation_options);
     report.compensation = Compensation(options, in, result, *report.validation);
   }
+  // No inf or nan reaches the user or a file (docs/cli.md): the numbers of both outputs, before anything is written.
+  cli::RequireFinite(ResultJson(options, in, result, report), "rmc-solve");
   if (!options.out_robot_path.empty()) {
     try {
       SaveCalibrated(options, result);
@@ -670,7 +679,9 @@ int Run(const Options& options) {
     }
   }
   if (options.json) {
-    std::cout << ResultJson(options, in, result, report).dump(2) << "\n";
+    const nlohmann::json j = ResultJson(options, in, result, report);
+    cli::RequireFinite(j, "rmc-solve");  // with the report's figures now
+    std::cout << j.dump(2) << "\n";
   } else {
     PrintReport(options, in, result, report);
   }
@@ -678,6 +689,7 @@ int Run(const Options& options) {
 }
 
 int Main(int argc, char** argv) {
+  cli::RouteLibraryLogs("rmc-solve");  // before any library can log
   CLI::App app{"rmc-solve: identifies a robot's geometry from a campaign file (docs/formats.md). Exit codes: 0 done, "
                "1 failure (the solve did not succeed, an unwritable file), 2 bad input."};
   Options options;
