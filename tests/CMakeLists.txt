@@ -52,3 +52,10 @@ if(NOT RMC_SANITIZE)
   add_test(NAME package_install_and_deb COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-package ${PROJECT_BINARY_DIR})
   set_tests_properties(package_install_and_deb PROPERTIES TIMEOUT 900 RUN_SERIAL TRUE)
 endif()
+
+# The systemd units verify with systemd-analyze and carry the promised settings (scripts/check-units, docs/rmcd.md
+# "Units"); skipped on a host without systemd-analyze.
+if(TARGET rmcd AND TARGET a465-bridge)
+  add_test(NAME systemd_units_verify COMMAND ${PROJECT_SOURCE_DIR}/scripts/check-units ${PROJECT_BINARY_DIR})
+  set_tests_properties(systemd_units_verify PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77 LABELS short)
+endif()

@@ -37,6 +37,14 @@ inline MotionLimits LimitsFor(const RobotModel& model, double time_scale) {
   return limits;
 }
 
+// AddressSanitizer keeps freed memory in quarantine (256 MB by default): resident memory says nothing of a bound
+// there. The Release pass checks it.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kResidentMemoryMeaningful = false;
+#else
+inline constexpr bool kResidentMemoryMeaningful = true;
+#endif
+
 // A move's deadline `seconds` from now.
 inline std::chrono::steady_clock::time_point SecondsFromNow(double seconds) {
   return std::chrono::steady_clock::now() +

@@ -503,8 +503,22 @@ TEST_F(LabBridge, RefusesEveryMoveNobodyMayMakeOrNobodyMayAskFor) {
       for (int attempt = 0; attempt < 3; ++attempt) PublishRaw(c.command);
     }
   }
+  // Unsigned ones get no answer at all (an answer could stand for a real command's id); the heartbeat counts them.
+  ASSERT_TRUE(listener_->WaitFor(
+      [&] {
+        for (const rmc_lcm::heartbeat_t& heartbeat : listener_->heartbeats) {
+          if (heartbeat.detail.find("unsigned move command(s) ignored") != std::string::npos) return true;
+        }
+        return false;
+      },
+      milliseconds(3000)))
+      << BridgeLog();
   for (const Case& c : cases) {
     const int64_t id = c.command.command_id;
+    if (!c.sign) {
+      EXPECT_TRUE(listener_->StatusesOf(id).empty()) << c.what;
+      continue;
+    }
     ASSERT_TRUE(listener_->WaitFor([&] { return listener_->Has(id, Status::STATE_REJECTED); }, milliseconds(3000)))
         << c.what << "\n" << BridgeLog();
     const std::string reason = listener_->StatusesOf(id).front().reason;
@@ -517,6 +531,16 @@ TEST_F(LabBridge, RefusesEveryMoveNobodyMayMakeOrNobodyMayAskFor) {
       << BridgeLog();
   const std::size_t motions = MotionLines().size();
   EXPECT_EQ(motions, 1u);
+  // An unsigned copy of that id does not change what the bridge answers for it.
+  Command forged = JointCommand(200, Command::KIND_JOINT_RELATIVE, small);
+  forged.bridge_session = session;
+  for (int attempt = 0; attempt < 3; ++attempt) PublishRaw(forged);
+  listener_->WaitFor([] { return false; }, milliseconds(300));
+  const std::size_t answers = listener_->StatusesOf(200).size();
+  ASSERT_TRUE(PublishUntil(JointCommand(200, Command::KIND_JOINT_RELATIVE, small),
+                           [&] { return listener_->StatusesOf(200).size() > answers; }, milliseconds(3000)));
+  EXPECT_EQ(listener_->StatusesOf(200).back().state, Status::STATE_FINISHED);
+  for (const Status& status : listener_->StatusesOf(200)) EXPECT_NE(status.state, Status::STATE_REJECTED);
   Command old_id = JointCommand(150, Command::KIND_JOINT_RELATIVE, small);
   Publish(old_id);
   ASSERT_TRUE(listener_->WaitFor([&] { return listener_->Has(150, Status::STATE_REJECTED); }, milliseconds(3000)));
@@ -573,6 +597,34 @@ TEST_F(LabBridge, StopsWithinASecondAndHaltsTheMoveUnderWay) {
   EXPECT_NE(listener_->StatusesOf(1).back().reason.find("halted"), std::string::npos);
 }
 
+// A move still running at its deadline is halted then, even when the controller has stopped answering: no query of
+// a dead line holds the halt back.
+TEST_F(LabBridge, HaltsAtTheDeadlineEvenWhenTheControllerStopsAnswering) {
+  std::unique_ptr<Child> bridge = StartBridge();
+  ASSERT_TRUE(listener_->WaitFor([&] { return HealthyHeartbeat(); }, milliseconds(5000))) << BridgeLog();
+  JointVector delta{};
+  delta[0] = 90.0 * kRadPerDeg;
+  Command slow = JointCommand(1, Command::KIND_JOINT_RELATIVE, delta);
+  slow.speed_percent = 1;  // 2.5 s of motion
+  slow.timeout_s = 1.0;
+  ASSERT_TRUE(PublishUntil(slow, [&] { return listener_->Has(1, Status::STATE_ACCEPTED); }, milliseconds(5000)))
+      << BridgeLog();
+  const auto accepted = std::chrono::steady_clock::now();
+  emulator_->DropReplies(1000000);  // executed, never answered
+  ASSERT_TRUE(listener_->WaitFor([&] { return listener_->Has(1, Status::STATE_FAILED); }, milliseconds(5000)))
+      << BridgeLog();
+  const double failed_after_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - accepted).count();
+  // The deadline (1 s), then the halt and at most one reply timeout (0.3 s) for its answer, and some slack.
+  EXPECT_LT(failed_after_s, 2.0) << BridgeLog();
+  EXPECT_FALSE(emulator_->moving()) << "not halted";
+  const std::vector<std::string> lines = emulator_->lines_received();
+  EXPECT_NE(std::find(lines.begin(), lines.end(), "halt"), lines.end());
+  EXPECT_NE(listener_->StatusesOf(1).back().reason.find("did not finish within"), std::string::npos);
+  emulator_->DropReplies(0);
+  bridge->Terminate();
+  EXPECT_EQ(bridge->Wait(milliseconds(1000)), 0) << BridgeLog();
+}
+
 // The heartbeat keeps its rate whatever the controller does, and says when the controller's answers fail.
 TEST_F(LabBridge, HeartbeatsKeepTheirRateAndTellFailingQueries) {
   std::unique_ptr<Child> bridge = StartBridge();
@@ -625,7 +677,9 @@ TEST_F(LabBridge, AnEndlessLineKeepsMemoryBounded) {
     lcm_->handleTimeout(1);
   }
   const double after = resident_mb();
-  EXPECT_LT(after - before, 10.0) << "resident " << before << " MB before, " << after << " MB after";
+  if (testing::kResidentMemoryMeaningful) {
+    EXPECT_LT(after - before, 10.0) << "resident " << before << " MB before, " << after << " MB after";
+  }
   EXPECT_GT(listener_->heartbeats.size(), 20u);
   ASSERT_TRUE(listener_->WaitFor([&] { return HealthyHeartbeat(); }, milliseconds(10000))) << BridgeLog();
   bridge->Terminate();

@@ -3,6 +3,12 @@
 // and the LCM gate on random move commands. Every property is checked against the test's own reading of
 // docs/a465-protocol.md (its own grammar of the command lines and replies), of config/robots/crs_a465.yaml (the
 // joint limits) and of lcmtypes/move_command_t.lcm (who may move the arm), never against the code's own checks.
+// GCC 12 at -O1 under the sanitizers (the sanitizer pass of scripts/test) warns inside <regex>'s own templates: a
+// false -Wmaybe-uninitialized in std::function's move, in code this file only instantiates.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <gtest/gtest.h>
 
 #include <openssl/evp.h>
@@ -21,6 +27,7 @@
 #include <optional>
 #include <random>
 #include <regex>
+
 #include <set>
 #include <sstream>
 #include <string>

@@ -3,6 +3,12 @@
 // short, a line that never ends, moves beyond the limits, and a halt during a long move. Each test asserts what went
 // out on the line (the emulator's lines_received(), against the test's own grammar from docs/a465-protocol.md) and
 // where the emulated arm is (actual_joints(), the emulator's physics).
+// GCC 12 at -O1 under the sanitizers (the sanitizer pass of scripts/test) warns inside <regex>'s own templates: a
+// false -Wmaybe-uninitialized in std::function's move, in code this file only instantiates.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -17,6 +23,7 @@
 #include <mutex>
 #include <random>
 #include <regex>
+
 #include <string>
 #include <thread>
 #include <vector>
@@ -381,7 +388,9 @@ TEST_F(LabHostile, EndlessLineIsDroppedWithBoundedMemoryAndTime) {
   sender.join();
   EXPECT_GT(session_->counters().overflow_bytes, overflow_before);
   const long grown = ResidentBytes() - resident_before;
-  EXPECT_LT(grown, 20L << 20) << "resident memory grew by " << grown << " bytes";
+  if (testing::kResidentMemoryMeaningful) {
+    EXPECT_LT(grown, 20L << 20) << "resident memory grew by " << grown << " bytes";
+  }
   // Once the line is quiet, the session answers again.
   std::this_thread::sleep_for(milliseconds(100));
   Outcome<ControllerPosition> read = session_->Read(a465::Where::kActual);

@@ -30,6 +30,7 @@
 #include "rmc/vision/camera_model.h"
 #include "rmc/vision/checkerboard.h"
 #include "rmc/vision/checkerboard_poses.h"
+#include "rmc/vision/image_files.h"
 #include "rmc/vision/output_files.h"
 
 namespace rmc::vision {
@@ -130,8 +131,13 @@ CameraModel DefaultSensor() {
 
 // 8-bit grey; colour images are turned grey, any other depth is refused.
 cv::Mat ReadImage(const std::string& path) {
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw BadInput(path + ": cannot be read as an image (missing, unreadable or of an unknown format)");
+  cv::Mat raw;
+  try {
+    // A cut or corrupt PNG or JPEG is refused, not half decoded.
+    raw = vision::ReadImageFile(path);
+  } catch (const vision::ImageFileError& error) {
+    throw BadInput(error.what());
+  }
   if (raw.depth() != CV_8U) {
     throw BadInput(path + ": is an image of OpenCV depth " + cv::depthToString(raw.depth()) +
                    "; rmc-camcal reads 8-bit images");

@@ -37,12 +37,6 @@ Clock::duration Seconds(double seconds) {
   return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
 }
 
-JointVector Joints(const Command& command) {
-  JointVector q{};
-  for (int i = 0; i < 6; ++i) q[i] = command.joint_rad[static_cast<std::size_t>(i)];
-  return q;
-}
-
 bool Terminal(int8_t state) { return state != Status::STATE_ACCEPTED; }
 
 }  // namespace
@@ -123,10 +117,19 @@ void A465Bridge::OnMoveCommand(const void* data, int size, const std::string& ch
     last_bad_message_ = error;
     return;
   }
-  // A repeat of the move in flight: its answers will come. Only a signed message may learn anything of an id.
+  // Nothing of an unsigned message is answered: no status (which could stand for a real command's id in its
+  // sender's eyes), no "busy", nothing remembered. It is counted for the heartbeat.
+  if (!gate_.Authentic(*command)) {
+    if (ignored_unsigned_++ == 0) {
+      std::cerr << "a465-bridge: ignored a move command that is not signed with this bridge's key (id "
+                << command->command_id << ", sender '" << command->sender << "')\n";
+    }
+    return;
+  }
+  // A repeat of the move in flight: its answers will come.
   if (command->command_id == in_flight_id_ && in_flight_id_ != 0) return;
   const auto known = statuses_.find(command->command_id);
-  if (known != statuses_.end() && gate_.Authentic(*command)) {
+  if (known != statuses_.end()) {
     // A repeat (its sender missed the answer): the answer again, never the move again.
     Status again = known->second;
     lcm_.publish(channels::kMoveStatus, &again);
@@ -152,11 +155,13 @@ void A465Bridge::OnMoveCommand(const void* data, int size, const std::string& ch
     Reject(*command, "the controller is not connected: " + link_problem);
     return;
   }
+  // The time it spent on its way counts: the deadline is its sender's (by the bridge's clock), never later.
   const double timeout_s = command->timeout_s > 0.0 ? command->timeout_s : config_.move_timeout_s;
+  const double age_s = std::max(0.0, (static_cast<double>(NowUtime()) - static_cast<double>(command->utime)) * 1e-6);
   in_flight_id_ = command->command_id;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    job_ = Job{*command, Clock::now() + Seconds(timeout_s)};
+    job_ = Job{*command, Clock::now() + Seconds(std::max(0.0, timeout_s - age_s))};
   }
   changed_.notify_all();
 }
@@ -223,6 +228,11 @@ void A465Bridge::PublishHeartbeat(Clock::time_point now) {
     detail = std::to_string(health.failed_queries) + " of " + std::to_string(health.queries) +
              " controller queries failed since the last heartbeat; last: " + health.last_failure;
   }
+  if (ignored_unsigned_ > 0) {
+    last_bad_message_ += (last_bad_message_.empty() ? "" : "; ") + std::to_string(ignored_unsigned_) +
+                         " unsigned move command(s) ignored";
+    ignored_unsigned_ = 0;
+  }
   if (!last_bad_message_.empty()) {
     if (heartbeat.health == rmc_lcm::heartbeat_t::HEALTH_OK) heartbeat.health = rmc_lcm::heartbeat_t::HEALTH_DEGRADED;
     detail += (detail.empty() ? "" : "; ") + std::string("bad message: ") + last_bad_message_;
@@ -253,8 +263,9 @@ void A465Bridge::Run(const volatile std::sig_atomic_t& stop) {
     const Clock::time_point now = Clock::now();
     if (now >= next_heartbeat) {
       next_heartbeat = now + Seconds(config_.heartbeat_period_s);
-      PublishHeartbeat(now);
+      // The session first: a sender that moves on a healthy heartbeat knows the session by then.
       PublishSession();
+      PublishHeartbeat(now);
     }
     const auto until_heartbeat = std::chrono::duration_cast<std::chrono::milliseconds>(next_heartbeat - now);
     const int wait_ms = static_cast<int>(std::clamp(until_heartbeat, std::chrono::milliseconds(0), kMainTick).count());
@@ -356,22 +367,14 @@ void A465Bridge::StartMove(const Job& job) {
   Outcome<Done> sent;
   switch (command.kind) {
     case Command::KIND_JOINT_ABSOLUTE:
-      sent = session_.MoveJointsTo(Joints(command), job.deadline);
+      sent = session_.MoveJointsTo(CommandJoints(command), job.deadline);
       break;
     case Command::KIND_JOINT_RELATIVE:
-      sent = session_.MoveJointsBy(Joints(command), job.deadline);
+      sent = session_.MoveJointsBy(CommandJoints(command), job.deadline);
       break;
-    case Command::KIND_STRAIGHT_RELATIVE: {
-      RigidTransformParameters delta;
-      delta.x = command.delta_xyz_m[0];
-      delta.y = command.delta_xyz_m[1];
-      delta.z = command.delta_xyz_m[2];
-      delta.yaw = command.delta_yaw_pitch_roll_rad[0];
-      delta.pitch = command.delta_yaw_pitch_roll_rad[1];
-      delta.roll = command.delta_yaw_pitch_roll_rad[2];
-      sent = session_.MoveStraightBy(delta, job.deadline);
+    case Command::KIND_STRAIGHT_RELATIVE:
+      sent = session_.MoveStraightBy(CommandStraightStep(command), job.deadline);
       break;
-    }
     default:
       sent = session_.Ready(job.deadline);
       break;
@@ -394,7 +397,10 @@ void A465Bridge::StartMove(const Job& job) {
 
 void A465Bridge::FollowMove() {
   const int64_t id = active_->command.command_id;
+  // No query of the move's state may hold a halt back past its deadline.
+  session_.set_exchange_deadline(active_->deadline);
   const Outcome<bool> moving = session_.Moving();
+  session_.set_exchange_deadline(std::nullopt);
   Note(moving);
   if (moving.status == SessionStatus::kCancelled) return;
   if (moving.ok() && !moving.value) {

@@ -1,6 +1,6 @@
 // a465-bridge: between LCM and the Thermo CRS A465's C500C controller on a serial line (docs/a465-protocol.md).
 // Exit codes: 0 after SIGTERM or SIGINT, 1 when LCM cannot start, 2 for a bad command line, configuration or key.
-// Runs in the foreground (systemd Type=notify: READY=1 once serving, WATCHDOG=1 with every heartbeat).
+// Runs in the foreground (systemd Type=notify: READY=1 once serving, STOPPING=1 on the way out).
 #include <systemd/sd-daemon.h>
 
 #include <csignal>

@@ -21,12 +21,6 @@ bool JointKind(const Command& command) {
   return command.kind == Command::KIND_JOINT_ABSOLUTE || command.kind == Command::KIND_JOINT_RELATIVE;
 }
 
-JointVector Joints(const Command& command) {
-  JointVector q{};
-  for (int i = 0; i < 6; ++i) q[i] = command.joint_rad[static_cast<std::size_t>(i)];
-  return q;
-}
-
 std::string Seconds(double seconds) {
   char text[32];
   std::snprintf(text, sizeof(text), "%.3f", seconds);
@@ -34,6 +28,23 @@ std::string Seconds(double seconds) {
 }
 
 }  // namespace
+
+JointVector CommandJoints(const Command& command) {
+  JointVector q{};
+  for (int i = 0; i < 6; ++i) q[i] = command.joint_rad[static_cast<std::size_t>(i)];
+  return q;
+}
+
+RigidTransformParameters CommandStraightStep(const Command& command) {
+  RigidTransformParameters delta;
+  delta.x = command.delta_xyz_m[0];
+  delta.y = command.delta_xyz_m[1];
+  delta.z = command.delta_xyz_m[2];
+  delta.yaw = command.delta_yaw_pitch_roll_rad[0];
+  delta.pitch = command.delta_yaw_pitch_roll_rad[1];
+  delta.roll = command.delta_yaw_pitch_roll_rad[2];
+  return delta;
+}
 
 std::string CheckMoveCommand(const Command& command) {
   if (command.schema_version != Command::SCHEMA_VERSION) {
@@ -69,19 +80,11 @@ std::string CheckMoveCommand(const Command& command) {
 std::string CheckMoveAgainstLimits(const Command& command, const MotionLimits& limits) {
   switch (command.kind) {
     case Command::KIND_JOINT_ABSOLUTE:
-      return limits.CheckTarget(Joints(command));
+      return limits.CheckTarget(CommandJoints(command));
     case Command::KIND_JOINT_RELATIVE:
-      return limits.CheckStep(JointVector{}, Joints(command));
-    case Command::KIND_STRAIGHT_RELATIVE: {
-      RigidTransformParameters delta;
-      delta.x = command.delta_xyz_m[0];
-      delta.y = command.delta_xyz_m[1];
-      delta.z = command.delta_xyz_m[2];
-      delta.yaw = command.delta_yaw_pitch_roll_rad[0];
-      delta.pitch = command.delta_yaw_pitch_roll_rad[1];
-      delta.roll = command.delta_yaw_pitch_roll_rad[2];
-      return limits.CheckStraightStep(delta);
-    }
+      return limits.CheckStep(JointVector{}, CommandJoints(command));
+    case Command::KIND_STRAIGHT_RELATIVE:
+      return limits.CheckStraightStep(CommandStraightStep(command));
     default:
       return "";
   }

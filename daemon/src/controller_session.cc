@@ -237,6 +237,7 @@ bool ControllerSession::Resync() {
   ++counters_.resyncs;
   std::string problem;
   for (int round = 0; round < 3 * options_.attempts; ++round) {
+    if (PastExchangeDeadline()) return false;
     counters_.stale_bytes += static_cast<long>(port_.DiscardInput());
     if (WriteLine(a465::WakeCommand(), &problem) != SerialLink::Status::kOk) return false;
     a465::ReplyReader reader(prompt_);
@@ -285,6 +286,7 @@ Outcome<a465::Reply> ControllerSession::ExchangeOnce(const std::string& command)
     return Failure<a465::Reply>(SessionStatus::kInvalidRequest,
                                 "refused to write a command outside the protocol's grammar (" + refused + ")");
   }
+  if (PastExchangeDeadline()) return Failure<a465::Reply>(SessionStatus::kTimeout, "the move's deadline passed");
   counters_.stale_bytes += static_cast<long>(port_.DiscardInput());
   std::string problem;
   const SerialLink::Status written = WriteLine(command, &problem);
@@ -293,7 +295,8 @@ Outcome<a465::Reply> ControllerSession::ExchangeOnce(const std::string& command)
   }
   a465::ReplyReader reader(prompt_);
   SerialLink::Status status = written;
-  const auto deadline = clock_.Now() + options_.reply_timeout;
+  auto deadline = clock_.Now() + options_.reply_timeout;
+  if (exchange_deadline_ && *exchange_deadline_ < deadline) deadline = *exchange_deadline_;
   while (status == SerialLink::Status::kOk) {
     status = ReadUntilPrompt(port_, clock_, reader, deadline, &problem);
     if (status != SerialLink::Status::kOk || !options_.expect_echo || a465::FindEcho(command, reader.lines()) >= 0 ||
@@ -352,6 +355,7 @@ template <typename T, typename Parse>
 Outcome<T> ControllerSession::Query(const std::string& command, Parse parse) {
   Outcome<T> last;
   for (int attempt = 0; attempt < options_.attempts; ++attempt) {
+    if (attempt > 0 && PastExchangeDeadline()) break;
     if (attempt > 0) ++counters_.retries;
     const Outcome<a465::Reply> reply = Exchange(command);
     if (reply.ok()) {
@@ -623,13 +627,29 @@ Outcome<Done> ControllerSession::Ready(TimePoint deadline) {
 Outcome<Done> ControllerSession::Halt() {
   // The end point comes back to where the arm stops: anywhere between the old end point and here.
   guard_.ForgetEndPoint();
+  std::string problem;
   if (port_.cancelled()) {
-    std::string problem;
     const SerialLink::Status written = port_.WriteAfterCancel(a465::HaltCommand(), milliseconds(200), &problem);
     if (written != SerialLink::Status::kOk) return Failure<Done>(FromLink(written), "halt: " + problem);
     return Success(Done{});
   }
-  return Query<Done>(a465::HaltCommand(), NothingPrinted);
+  // At once, whatever came before: no deadline, no retry, no resynchronisation before it.
+  exchange_deadline_.reset();
+  counters_.stale_bytes += static_cast<long>(port_.DiscardInput());
+  const SerialLink::Status written = WriteLine(a465::HaltCommand(), &problem);
+  if (written != SerialLink::Status::kOk) return Failure<Done>(FromLink(written), "halt: " + problem);
+  a465::ReplyReader reader(prompt_);
+  const SerialLink::Status read =
+      ReadUntilPrompt(port_, clock_, reader, clock_.Now() + options_.reply_timeout, &problem);
+  if (read != SerialLink::Status::kOk) {
+    return Failure<Done>(FromLink(read), "halt written; no answer to it within " +
+                                             std::to_string(options_.reply_timeout.count()) + " ms");
+  }
+  const a465::Reply reply = a465::ParseReply(a465::HaltCommand(), reader.lines());
+  if (!reader.clean() || !reply.problem.empty() || reply.error || !reply.body.empty()) {
+    return Failure<Done>(SessionStatus::kGarbled, "halt written; its answer does not read as done");
+  }
+  return Success(Done{});
 }
 
 Outcome<ControllerPosition> ControllerSession::WaitUntilFinished(milliseconds timeout) {

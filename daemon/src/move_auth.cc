@@ -10,10 +10,10 @@
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <vector>
 
 namespace rmc::lab {
@@ -61,24 +61,33 @@ void SetTag(Message& message, const AuthTag& tag) {
 }  // namespace
 
 AuthKey LoadAuthKey(const std::string& path) {
+  // Opened once and checked on the open file (fstat), so the file checked is the file read; never through a link.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+  if (fd < 0) throw AuthKeyError(path + ": cannot read the key file: " + std::strerror(errno));
   struct stat info {};
-  if (::stat(path.c_str(), &info) != 0) {
-    throw AuthKeyError(path + ": cannot read the key file: " + std::strerror(errno));
+  std::string text;
+  const bool stated = ::fstat(fd, &info) == 0;
+  if (stated && S_ISREG(info.st_mode) && info.st_size <= 4096) {
+    char buffer[4097];
+    const ssize_t got = ::read(fd, buffer, sizeof(buffer));
+    if (got > 0) text.assign(buffer, static_cast<std::size_t>(got));
   }
-  if ((info.st_mode & S_IRWXO) != 0) {
+  ::close(fd);
+  if (!stated || !S_ISREG(info.st_mode)) throw AuthKeyError(path + ": the key file is not a regular file");
+  // Readable by others, or writable by anybody but its owner: then anybody may sign, or put their own key there.
+  if ((info.st_mode & (S_IRWXO | S_IWGRP)) != 0) {
     char mode[8];
     std::snprintf(mode, sizeof(mode), "%03o", static_cast<unsigned>(info.st_mode & 0777));
-    throw AuthKeyError(path + ": the key file is open to other users (mode " + mode +
-                       "); chmod o-rwx it (0640 or 0600)");
+    throw AuthKeyError(path + ": the key file is open to others (mode " + mode +
+                       "); chmod 0640 (or 0600) it");
   }
-  std::ifstream in(path);
-  std::string line;
-  if (!in || !std::getline(in, line)) throw AuthKeyError(path + ": the key file is empty");
-  std::string rest;
-  while (std::getline(in, rest)) {
-    if (!rest.empty()) throw AuthKeyError(path + ":2: the key file holds more than one line");
+  std::string line = text.substr(0, text.find('\n'));
+  const std::string rest = text.find('\n') == std::string::npos ? "" : text.substr(text.find('\n') + 1);
+  if (rest.find_first_not_of("\r\n") != std::string::npos) {
+    throw AuthKeyError(path + ":2: the key file holds more than one line");
   }
   if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line.empty()) throw AuthKeyError(path + ": the key file is empty");
   if (line.size() != 2 * kAuthKeyBytes) {
     throw AuthKeyError(path + ":1: the key must be " + std::to_string(2 * kAuthKeyBytes) +
                        " hexadecimal digits (32 bytes), got " + std::to_string(line.size()) + " characters");
@@ -89,6 +98,9 @@ AuthKey LoadAuthKey(const std::string& path) {
     const int low = HexValue(line[2 * i + 1]);
     if (high < 0 || low < 0) throw AuthKeyError(path + ":1: the key holds a character that is not hexadecimal");
     key[i] = static_cast<uint8_t>(high * 16 + low);
+  }
+  if (std::all_of(key.begin(), key.end(), [](uint8_t byte) { return byte == 0; })) {
+    throw AuthKeyError(path + ":1: the key is all zero: make one with a465-bridge --new-key");
   }
   return key;
 }

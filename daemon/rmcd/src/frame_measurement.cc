@@ -1,5 +1,7 @@
 #include "rmc/rmcd/frame_measurement.h"
 
+#include "rmc/vision/image_files.h"
+
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -7,6 +9,8 @@
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
+
+#include "rmc/vision/image_files.h"
 
 namespace rmc::lab {
 namespace {
@@ -49,9 +53,13 @@ Measured Unmeasured(const MeasureRequest& request, int64_t now, int8_t status, c
 std::optional<cv::Mat> FrameImage(const rmc_lcm::camera_frame_t& frame, std::string* why) {
   const auto bytes = static_cast<int64_t>(frame.data.size());
   if (frame.encoding == rmc_lcm::camera_frame_t::ENCODING_PNG) {
-    cv::Mat image = cv::imdecode(frame.data, cv::IMREAD_UNCHANGED);
-    if (image.empty()) {
-      *why = "the PNG frame does not decode";
+    // Checked whole first (every chunk's CRC, IEND, nothing after): a cut or corrupt frame is never measured.
+    const std::vector<unsigned char> encoded(frame.data.begin(), frame.data.end());
+    cv::Mat image;
+    try {
+      image = vision::DecodeImage(encoded, "the PNG frame");
+    } catch (const vision::ImageFileError& error) {
+      *why = error.what();
       return std::nullopt;
     }
     if (image.channels() != 1) {

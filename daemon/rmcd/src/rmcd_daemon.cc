@@ -1,6 +1,7 @@
 #include "rmc/rmcd/rmcd_daemon.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
@@ -167,6 +168,12 @@ void RmcDaemon::OnBridgeSession(const void* data, int size, const std::string& c
       !VerifyBridgeSession(*session, *config_.bridge_key)) {
     return;
   }
+  // A recorded announcement of an earlier bridge, replayed, must not take rmcd to a dead session: only a recent one,
+  // from this bridge process or a later one.
+  constexpr double kMaxSessionAgeS = 10.0;
+  const double age_s = (static_cast<double>(NowUtime()) - static_cast<double>(session->utime)) * 1e-6;
+  if (!(std::abs(age_s) <= kMaxSessionAgeS) || session->process_start_utime < bridge_process_start_utime_) return;
+  bridge_process_start_utime_ = session->process_start_utime;
   if (session->session_id != bridge_session_) {
     std::fprintf(stderr, "rmcd: %s session %lld\n", config_.bridge_source.c_str(),
                  static_cast<long long>(session->session_id));

@@ -14,6 +14,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include "cli_common.h"
+#include "library_logs.h"
 #include "rmc/rmcd/rmcd_config.h"
 #include "rmc/rmcd/rmcd_daemon.h"
 
@@ -96,6 +97,8 @@ int Run(const std::string& config_path, bool foreground) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Ceres' glog lines reach the journal as one "rmcd: Ceres: ..." line, never raw (tools/library_logs.h).
+  rmc::cli::RouteLibraryLogs("rmcd");
   CLI::App app{"rmcd: the rmc calibration daemon (docs/rmcd.md). Exit codes: 0 stopped by SIGTERM/SIGINT, "
                "1 failure, 2 bad input."};
   std::string config_path;

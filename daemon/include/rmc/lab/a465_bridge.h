@@ -109,6 +109,7 @@ class A465Bridge {
   int64_t in_flight_id_ = 0;      // the admitted command not answered FINISHED / REJECTED / FAILED yet, 0 if none
   std::map<int64_t, rmc_lcm::move_status_t> statuses_;  // the last status of each command id answered
   int wake_fd_ = -1;              // eventfd: the line thread posted something
+  int ignored_unsigned_ = 0;      // unsigned move commands since the last heartbeat
 
   // Shared, under mutex_.
   std::mutex mutex_;

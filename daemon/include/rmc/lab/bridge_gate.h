@@ -14,6 +14,11 @@
 
 namespace rmc::lab {
 
+// A joint move's six values (joint_rad; num_joints must be 6), and a straight-line move's step, as the session takes
+// them.
+JointVector CommandJoints(const rmc_lcm::move_command_t& command);
+RigidTransformParameters CommandStraightStep(const rmc_lcm::move_command_t& command);
+
 // What is wrong with a move command on its own (kind, joint count, finite numbers, speed, timeout), "" when it
 // reads. Pure: for tests.
 std::string CheckMoveCommand(const rmc_lcm::move_command_t& command);

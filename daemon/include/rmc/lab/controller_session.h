@@ -140,8 +140,9 @@ class ControllerSession {
   // controller checks the path's joint limits itself.
   Outcome<Done> MoveStraightBy(const RigidTransformParameters& delta, TimePoint deadline);
   Outcome<Done> Ready(TimePoint deadline);
-  // Stops the motion under way ("halt"). After the line was cancelled the command is still written (once, within
-  // 200 ms) and not waited for.
+  // Stops the motion under way ("halt"): written at once, its answer read once (no retry, no resynchronisation), so
+  // that nothing holds it back. After the line was cancelled it is still written (once, within 200 ms) and not
+  // waited for.
   Outcome<Done> Halt();
 
   // Waits until the set point has reached the end point (or `timeout`), then returns the actual position.
@@ -153,6 +154,9 @@ class ControllerSession {
   // Told after every exchange with the controller: whether it failed (no reply, a reply that does not read or is
   // not believed, an error reply, a lost line) and what happened. For a heartbeat that must know at once.
   using ExchangeObserver = std::function<void(bool failed, const std::string& what)>;
+  // While set, no exchange waits past `deadline` (a reply, a retry, a resynchronisation): the bridge follows a move
+  // with it, so that a dead line cannot hold the halt at the move's deadline back.
+  void set_exchange_deadline(std::optional<TimePoint> deadline) { exchange_deadline_ = deadline; }
   void set_exchange_observer(ExchangeObserver observer) { observer_ = std::move(observer); }
   const SessionOptions& options() const { return options_; }
 
@@ -191,6 +195,8 @@ class ControllerSession {
   SessionCounters counters_;
   TimePoint last_sent_{};  // when the last exchange's command was written
   ExchangeObserver observer_;
+  std::optional<TimePoint> exchange_deadline_;
+  bool PastExchangeDeadline() { return exchange_deadline_ && clock_.Now() >= *exchange_deadline_; }
 };
 
 }  // namespace rmc::lab

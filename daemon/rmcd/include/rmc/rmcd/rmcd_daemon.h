@@ -77,6 +77,7 @@ class RmcDaemon {
   const int64_t start_utime_;
   const int64_t sender_session_;  // drawn at start: the bridge retires the previous process's commands
   int64_t bridge_session_ = 0;    // the bridge's, from its last signed bridge_session_t; 0 before
+  int64_t bridge_process_start_utime_ = 0;  // of that bridge process: an older one's announcement is a replay
   // The newest joint state and bridge heartbeat received, with their times: a new campaign's log starts with them,
   // so that its replay knows what the live machine knew when the campaign started.
   LogEvent last_joint_state_;
