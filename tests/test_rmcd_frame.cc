@@ -94,6 +94,17 @@ TEST(RmcdFrame, RefusesWhatDoesNotFit) {
   garbage.data = {1, 2, 3};
   EXPECT_FALSE(FrameImage(garbage, &why).has_value());
   EXPECT_THAT(why, HasSubstr("does not decode"));
+  // A PNG cut short (a datagram lost in the middle of a frame) is refused, not measured half decoded.
+  std::vector<unsigned char> png;
+  ASSERT_TRUE(cv::imencode(".png", cv::Mat(64, 64, CV_8UC1, cv::Scalar(128)), png));
+  Frame whole{};
+  whole.encoding = Frame::ENCODING_PNG;
+  whole.data.assign(png.begin(), png.end());
+  EXPECT_TRUE(FrameImage(whole, &why).has_value()) << why;
+  Frame cut = whole;
+  cut.data.resize(png.size() / 2);
+  EXPECT_FALSE(FrameImage(cut, &why).has_value());
+  EXPECT_THAT(why, HasSubstr("truncated PNG"));
 }
 
 }  // namespace

@@ -57,9 +57,9 @@ std::optional<cv::Mat> FrameImage(const rmc_lcm::camera_frame_t& frame, std::str
     const std::vector<unsigned char> encoded(frame.data.begin(), frame.data.end());
     cv::Mat image;
     try {
-      image = vision::DecodeImage(encoded, "the PNG frame");
+      image = vision::DecodeImage(encoded, "frame " + std::to_string(frame.sequence));
     } catch (const vision::ImageFileError& error) {
-      *why = error.what();
+      *why = std::string("the PNG frame does not decode: ") + error.what();
       return std::nullopt;
     }
     if (image.channels() != 1) {
