@@ -3,15 +3,21 @@
 //   roll differing between placements), noise 10 um and joint repeatability 2.5e-5 rad; T = 1: each line ends with
 //   eight pivot turns of the camera about its middle graduation (the design docs/experiment-design.md recommends),
 //   T = 0: the paper's lines alone, at constant orientation (ill-conditioned: many parameters poorly determined).
+//   BM_Lab16/C: the lab's 16-placement plan (config/campaigns/a465_lab_16.yaml, seed 1003); C = 0: the solve alone as
+//   it was before the checks (least squares with the practical-identifiability cut, no prior); C = 1: the solve with
+//   its checks (MAP prior, robust first pass, data snooping with redundancy numbers, predicted accuracy).
 #include <cmath>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "rmc/core/campaign_plan.h"
 #include "rmc/core/campaign_simulation.h"
 #include "rmc/core/ceres_calibration.h"
 #include "rmc/core/deviations.h"
+#include "rmc/core/outlier_detection.h"
+#include "rmc/core/predicted_accuracy.h"
 #include "rmc/core/robot_file.h"
 
 namespace rmc {
@@ -78,6 +84,34 @@ BENCHMARK(BM_CeresRelative)
     ->Args({10, 100, 0})
     ->Unit(benchmark::kMillisecond)
     ->Complexity(benchmark::oN);
+
+void BM_Lab16(benchmark::State& state) {
+  const CampaignPlan plan = LoadCampaignPlan(std::string(RMC_SOURCE_DIR) + "/config/campaigns/a465_lab_16.yaml");
+  const Campaign campaign = SimulateRulerCampaign(plan.nominal, plan.actual, plan.placements, plan.simulation).campaign;
+  const bool checks = state.range(0) != 0;
+  int solves = 1;
+  for (auto _ : state) {
+    if (checks) {
+      const CheckedCalibration checked = CalibrateWithOutlierDetection(plan.nominal, campaign);
+      if (!checked.result.success) state.SkipWithError(checked.result.message.c_str());
+      std::vector<int> candidates;
+      for (const ParameterEstimate& p : checked.result.parameters) candidates.push_back(p.index);
+      const PredictedAccuracy predicted = PredictAccuracy(plan.nominal, candidates, checked.result.error_covariance,
+                                                          WorkFrameConfigurations(checked.cleaned));
+      solves = checked.solves;
+      benchmark::DoNotOptimize(predicted.calibrated.rms_m);
+    } else {
+      CalibrationOptions options;
+      options.geometry_prior = false;
+      const CalibrationResult result = CalibrateWithCeres(plan.nominal, campaign, options);
+      if (!result.success) state.SkipWithError(result.message.c_str());
+      benchmark::DoNotOptimize(result.final_cost);
+    }
+  }
+  state.counters["images"] = static_cast<double>(campaign.ruler.size());
+  state.counters["solves"] = solves;
+}
+BENCHMARK(BM_Lab16)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace rmc

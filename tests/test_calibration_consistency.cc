@@ -52,7 +52,12 @@ SeedOutcome RunSeed(const CampaignPlan& plan, uint64_t seed) {
   simulation.seed = seed;
   const SimulatedCampaign simulated =
       SimulateRulerCampaign(plan.nominal, plan.actual, plan.placements, simulation);
-  const CalibrationResult result = CalibrateWithCeres(plan.nominal, simulated.campaign);
+  // The covariance of least squares against the scatter of its estimates: without the prior on the geometry (on by
+  // default), whose posterior also covers the truth's spread where the data are weak (tests/test_calibration_checks.cc
+  // checks that against the truth).
+  CalibrationOptions least_squares;
+  least_squares.geometry_prior = false;
+  const CalibrationResult result = CalibrateWithCeres(plan.nominal, simulated.campaign, least_squares);
   EXPECT_TRUE(result.success) << "seed " << seed << ": " << result.message;
 
   const std::optional<Campaign> noise_free =
@@ -67,6 +72,7 @@ SeedOutcome RunSeed(const CampaignPlan& plan, uint64_t seed) {
     }
   }
   same_subset.fix_unidentifiable = false;
+  same_subset.geometry_prior = false;
   const CalibrationResult reference = CalibrateWithCeres(plan.nominal, *noise_free, same_subset);
   EXPECT_TRUE(reference.success) << "seed " << seed << ": " << reference.message;
 

@@ -117,6 +117,8 @@ TEST(CeresCalibration, NoiseFreeDataRecoverEveryIdentifiableParameter) {
   tight.max_iterations = 200;
   // No prior on poorly determined ruler coordinates: with exact data it could only pull the solution off the truth.
   tight.ruler_priors = false;
+  // Nor on the geometry, for the same reason.
+  tight.geometry_prior = false;
   // The same subset as the first solve (a second analysis could pick another member of a dependent pair).
   for (const ParameterEstimate& p : first.parameters)
     if (p.identifiable) tight.free_parameters.push_back(p.name);

@@ -72,7 +72,11 @@ TEST(ExperimentDesign, PredictedSigmasAreThoseOfTheSolversCovariance) {
   simulation.noise = NoiseModel{};
   SimulatedCampaign simulated = SimulateRulerCampaign(plan.nominal, plan.nominal, plan.placements, simulation);
   simulated.campaign.noise = noise;
-  const CalibrationResult result = CalibrateWithCeres(plan.nominal, simulated.campaign);
+  // Least squares, as the design predicts it: the prior on the geometry (on by default) would make every sigma the
+  // posterior's, smaller than what the data alone give.
+  CalibrationOptions least_squares;
+  least_squares.geometry_prior = false;
+  const CalibrationResult result = CalibrateWithCeres(plan.nominal, simulated.campaign, least_squares);
   ASSERT_TRUE(result.success) << result.message;
   int compared = 0;
   for (const ParameterEstimate& p : result.parameters) {

@@ -27,6 +27,7 @@
 #include "rmc/core/campaign_plan.h"
 #include "rmc/core/campaign_simulation.h"
 #include "rmc/core/ceres_calibration.h"
+#include "rmc/core/outlier_detection.h"
 #include "rmc/core/forward_kinematics.h"
 #include "rmc/core/rigid_transform.h"
 #include "rmc/core/ruler_model.h"
@@ -342,7 +343,8 @@ TEST(RmcdLoop, ShortCampaignMeasuresTheTruthAndSolves) {
   ASSERT_EQ(second_log.ruler.size(), second_live.ruler.size());
   for (size_t k = 0; k < second_log.ruler.size(); ++k) EXPECT_EQ(second_log.ruler[k].q, second_live.ruler[k].q);
 
-  const CalibrationResult offline = CalibrateWithCeres(config.nominal, from_log);
+  // rmcd solves as rmc-solve does: with the outlier search (a robust first solve).
+  const CalibrationResult offline = CalibrateWithOutlierDetection(config.nominal, from_log).result;
   ASSERT_EQ(static_cast<int>(offline.parameters.size()), lab.result->num_parameters);
   for (size_t i = 0; i < offline.parameters.size(); ++i) {
     EXPECT_EQ(offline.parameters[i].name, lab.result->names[i]);

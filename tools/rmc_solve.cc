@@ -1,7 +1,8 @@
 // rmc-solve: identifies a robot's geometry from a campaign file (docs/formats.md) and reports the paper-style table
 // of deviations, what the data can and cannot identify, and, given the truth of a simulated campaign, how close the
 // result is and how accurate the calibrated robot is.
-// Exit codes: 0 done, 1 failure (the solve did not succeed, a file that cannot be written), 2 bad input.
+// Exit codes: 0 done, 1 failure (the solve did not succeed, the checks say the calibrated robot is not better than
+// nominal, a file that cannot be written), 2 bad input.
 // Output: docs/cli.md.
 #include <algorithm>
 #include <cmath>
@@ -24,6 +25,8 @@
 #include "rmc/core/deviations.h"
 #include "rmc/core/forward_kinematics.h"
 #include "rmc/core/observability.h"
+#include "rmc/core/outlier_detection.h"
+#include "rmc/core/predicted_accuracy.h"
 #include "rmc/core/parameters.h"
 #include "rmc/core/rigid_transform.h"
 #include "rmc/core/robot_file.h"
@@ -31,6 +34,7 @@
 #include "rmc/core/validation.h"
 #include "rmc/rmcd/campaign_log.h"
 #include "rmc/rmcd/rmcd_config.h"
+#include "rmc/report/calibration_checks.h"
 #include "rmc/report/calibration_report.h"
 #include "rmc/report/report_data.h"
 #include "rmc/report/validation_json.h"
@@ -56,6 +60,7 @@ struct Options {
   int validate = 1000;
   bool json = false;
   bool progress = false;
+  bool accept_worse = false;  // write --out-robot and exit 0 even when the checks say the result is not better
 };
 
 bool SvdAvailable() {
@@ -95,6 +100,7 @@ struct Report {
   std::optional<ValidationReport> validation;
   std::optional<CompensationReport> compensation;
   std::optional<report::ReportData> data;  // with --report or --json: the figures' data (docs/report.md)
+  report::CalibrationChecks checks;        // what the solve says about its own answer
 };
 
 void CheckMethod(const Options& options) {
@@ -184,20 +190,31 @@ Inputs LoadInputs(const Options& options) {
   return in;
 }
 
-CalibrationResult Solve(const Options& options, const Inputs& in) {
-  if (options.method == "svd") {
-#ifdef RMC_HAVE_SVD_CALIBRATION
-    if (options.progress) std::fprintf(stderr, "rmc-solve: --method svd reports no progress\n");
-    return CalibrateWithTruncatedSvd(in.nominal, in.campaign);
-#endif
-  }
+// The solve with its outlier search: the bad images are found by the Ceres path's data snooping (robust first,
+// then the normalised residuals of every image), whichever method then solves the cleaned campaign: the SVD path's
+// rows mix the images of a placement and cannot be tested image by image.
+struct Solved {
+  CheckedCalibration detection;
+  CalibrationResult result;
+};
+
+Solved Solve(const Options& options, const Inputs& in) {
   CalibrationOptions calibration;
   if (options.progress) {
     calibration.progress = [](int iteration, double cost) {
       std::fprintf(stderr, "rmc-solve: iteration %3d  cost %.6e\n", iteration, cost);
     };
   }
-  return CalibrateWithCeres(in.nominal, in.campaign, calibration);
+  Solved solved;
+  solved.detection = CalibrateWithOutlierDetection(in.nominal, in.campaign, calibration);
+  solved.result = solved.detection.result;
+  if (options.method == "svd") {
+#ifdef RMC_HAVE_SVD_CALIBRATION
+    if (options.progress) std::fprintf(stderr, "rmc-solve: --method svd reports no progress\n");
+    solved.result = CalibrateWithTruncatedSvd(in.nominal, solved.detection.cleaned);
+#endif
+  }
+  return solved;
 }
 
 // The same solve of the noise-free campaign, with exactly the parameters the real solve identified free.
@@ -219,6 +236,8 @@ std::optional<CalibrationResult> NoiseFreeSolve(const Options& options, const In
     CalibrationOptions calibration;
     calibration.free_parameters = free;
     calibration.fix_unidentifiable = false;  // the subset is the real solve's; no second choice of it
+    // And its prior: what a kept parameter stands for (d[2] carrying d[2] + d[3]) depends on what was held.
+    calibration.geometry_prior_covariance = result.prior_covariance;
     noise_free = CalibrateWithCeres(in.nominal, *campaign, calibration);
   }
   if (!noise_free.success) return std::nullopt;
@@ -324,6 +343,11 @@ void AddReportJson(const report::ReportData& data, nlohmann::json* j) {
   }
 }
 
+// The calibrated robot is written only when its own checks say it is better than nominal, or the user insists.
+bool WritesRobot(const Options& options, const Report& report) {
+  return !options.out_robot_path.empty() && (!report.checks.not_better_than_nominal || options.accept_worse);
+}
+
 nlohmann::json ResultJson(const Options& options, const Inputs& in, const CalibrationResult& result,
                           const Report& report) {
   const std::vector<Row>& rows = report.rows;
@@ -396,7 +420,18 @@ nlohmann::json ResultJson(const Options& options, const Inputs& in, const Calibr
   }
   j["validation"] = validation ? report::ValidationJson(*validation) : nlohmann::json(nullptr);
   j["compensation"] = report.compensation ? report::CompensationJson(*report.compensation) : nlohmann::json(nullptr);
-  j["out_robot"] = options.out_robot_path.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.out_robot_path);
+  const report::CalibrationChecks& checks = report.checks;
+  j["predicted_accuracy"] =
+      checks.predicted ? report::PredictedAccuracyJson(*checks.predicted) : nlohmann::json(nullptr);
+  j["variance_test"] = report::VarianceTestJson(checks.variance_test);
+  j["outliers"] = report::OutliersJson(checks, in.campaign);
+  j["uncontrolled_images"] = report::UncontrolledJson(checks);
+  j["warnings"] = checks.warnings;
+  j["not_better_than_nominal"] = checks.not_better_than_nominal;
+  j["prior_dominated"] = result.prior_dominated;
+  j["out_robot"] = options.out_robot_path.empty() || !WritesRobot(options, report)
+                       ? nlohmann::json(nullptr)
+                       : nlohmann::json(options.out_robot_path);
   j["report"] = options.report_dir.empty() ? nlohmann::json(nullptr) : nlohmann::json(options.report_dir);
   if (report.data) AddReportJson(*report.data, &j);
   return j;
@@ -531,6 +566,36 @@ void PrintCompensation(const CompensationReport& c) {
               Micro(c.compensated.max_m));
 }
 
+void PrintChecks(const CalibrationResult& result, const report::CalibrationChecks& checks) {
+  std::printf("\nChecks (docs/calibration.md, \"How rmc checks its answer\")\n");
+  if (checks.predicted) {
+    std::printf("  predicted position error, taught work frame, %d random configurations: nominal %.2f um RMS "
+                "(%.2f max), calibrated %.2f um RMS (%.2f max)\n",
+                checks.predicted->configurations, Micro(checks.predicted->nominal.rms_m),
+                Micro(checks.predicted->nominal.max_m), Micro(checks.predicted->calibrated.rms_m),
+                Micro(checks.predicted->calibrated.max_m));
+  }
+  const VarianceFactorTest& t = checks.variance_test;
+  std::printf("  variance factor %.3f, 99.9 %% band %.3f-%.3f for %d degrees of freedom: %s\n", t.variance_factor,
+              t.lower, t.upper, t.dof, t.passed ? "passed" : "FAILED");
+  if (checks.outliers.empty()) {
+    std::printf("  outliers: none\n");
+  } else {
+    std::printf("  outliers (%zu):\n", checks.outliers.size());
+    for (const Outlier& o : checks.outliers) std::printf("    %s\n", report::OutlierText(checks, o).c_str());
+  }
+  if (!checks.uncontrolled.empty()) {
+    std::printf("  %zu image(s) whose errors this design cannot detect (redundancy near 0, or a misread graduation "
+                "below what the test can see)\n",
+                checks.uncontrolled.size());
+  }
+  if (!result.prior_dominated.empty()) {
+    std::printf("  determined mostly by the prior (stay near nominal):\n");
+    for (const std::string& text : result.prior_dominated) std::printf("    %s\n", text.c_str());
+  }
+  for (const std::string& warning : checks.warnings) std::printf("  WARNING: %s\n", warning.c_str());
+}
+
 void PrintReport(const Options& options, const Inputs& in, const CalibrationResult& result, const Report& report) {
   const int identifiable = static_cast<int>(std::count_if(report.rows.begin(), report.rows.end(),
                                                           [](const Row& r) { return r.estimate->identifiable; }));
@@ -547,8 +612,13 @@ void PrintReport(const Options& options, const Inputs& in, const CalibrationResu
   PrintRulerPoses(in, result);
   if (report.validation) PrintValidation(*report.validation);
   if (report.compensation) PrintCompensation(*report.compensation);
-  if (!options.out_robot_path.empty()) {
+  PrintChecks(result, report.checks);
+  if (WritesRobot(options, report)) {
     std::printf("\nwrote the calibrated robot to %s\n", options.out_robot_path.c_str());
+  } else if (!options.out_robot_path.empty()) {
+    std::printf("\ndid NOT write %s: the calibrated robot is not predicted to be better than nominal "
+                "(--accept-worse writes it anyway)\n",
+                options.out_robot_path.c_str());
   }
   if (!options.report_dir.empty()) {
     std::printf("wrote the report to %s/index.html (and report.json)\n", options.report_dir.c_str());
@@ -556,17 +626,6 @@ void PrintReport(const Options& options, const Inputs& in, const CalibrationResu
 }
 
 // ---------------------------------------------------------------------------------------------------------------
-
-// The taught reference poses of the placements (their step-0 images): where the user teaches the work frame. With
-// fewer than three placements, none (ValidateAccuracy then uses some of its own configurations).
-std::vector<JointVector> ReferenceConfigurations(const Campaign& campaign) {
-  std::vector<JointVector> out;
-  for (const RulerObservation& o : campaign.ruler) {
-    if (o.step == 0) out.push_back(o.q);
-  }
-  if (out.size() < 3) out.clear();
-  return out;
-}
 
 // Compensation in the taught work frame: both models are first aligned as the validation's work frame aligns them, then asked for the joint commands of the real robot's tool poses at random configurations.
 CompensationReport Compensation(const Options& options, const Inputs& in, const CalibrationResult& result,
@@ -600,6 +659,7 @@ report::ReportData MakeReportData(const Options& options, const Inputs& in, cons
   }
   inputs.validation = report.validation;
   inputs.compensation = report.compensation;
+  inputs.checks = report.checks;
   report::ReportProgress progress;
   if (options.progress) {
     progress = [](const std::string& line) { std::fprintf(stderr, "rmc-solve: %s\n", line.c_str()); };
@@ -628,8 +688,12 @@ int Run(const Options& options) {
       throw BadInput(std::string("--report: ") + e.what());
     }
   }
-  const Inputs in = LoadInputs(options);
-  const CalibrationResult result = Solve(options, in);
+  const Inputs loaded = LoadInputs(options);
+  const Solved solved = Solve(options, loaded);
+  const CalibrationResult& result = solved.result;
+  // Everything after the solve sees the campaign it solved: misread graduations corrected, outliers out.
+  Inputs in = loaded;
+  in.campaign = solved.detection.cleaned;
   if (!result.success) {
     std::cerr << "rmc-solve: " << options.campaign_path << ": the solve did not succeed: " << result.message << "\n";
     if (options.json) {
@@ -641,15 +705,20 @@ int Run(const Options& options) {
     return cli::kExitFailure;
   }
   Report report;
+  const std::vector<int> lines =
+      options.lcm_log ? std::vector<int>(loaded.campaign.ruler.size(), 0)
+                      : report::CampaignFileRulerLines(options.campaign_path, loaded.campaign);
+  report.checks = report::CheckCalibration(in.nominal, solved.detection, result, lines);
+  for (const std::string& warning : report.checks.warnings) std::cerr << "rmc-solve: WARNING: " << warning << "\n";
   report.rows = MakeRows(options, in, result, &report.noise_free_problem);
   if (in.actual && options.validate > 0) {
     ValidationOptions validation_options;
     validation_options.configurations = options.validate;
-    validation_options.frame_configurations = ReferenceConfigurations(in.campaign);
+    validation_options.frame_configurations = WorkFrameConfigurations(in.campaign);
     report.validation = ValidateAccuracy(in.nominal, result.calibrated, *in.actual, validation_options);
     report.compensation = Compensation(options, in, result, *report.validation);
   }
-  if (!options.out_robot_path.empty()) {
+  if (WritesRobot(options, report)) {
     try {
       SaveCalibrated(options, result);
     } catch (const std::exception& e) {
@@ -674,12 +743,19 @@ int Run(const Options& options) {
   } else {
     PrintReport(options, in, result, report);
   }
+  if (report.checks.not_better_than_nominal && !options.accept_worse) {
+    std::cerr << "rmc-solve: the calibrated robot is not predicted to be better than nominal"
+              << (options.out_robot_path.empty() ? "" : "; " + options.out_robot_path + " not written")
+              << " (--accept-worse overrides)\n";
+    return cli::kExitFailure;
+  }
   return 0;
 }
 
 int Main(int argc, char** argv) {
   CLI::App app{"rmc-solve: identifies a robot's geometry from a campaign file (docs/formats.md). Exit codes: 0 done, "
-               "1 failure (the solve did not succeed, an unwritable file), 2 bad input."};
+               "1 failure (the solve did not succeed, the calibrated robot is not predicted to be better than "
+               "nominal, an unwritable file), 2 bad input."};
   Options options;
   app.add_option("campaign", options.campaign_path,
                  "campaign file (CSV, rmc-campaign/1), or with --lcm-log rmcd's campaign.lcmlog")->required();
@@ -705,6 +781,9 @@ int Main(int argc, char** argv) {
                  "write the calibration report into this folder (index.html and report.json, created if missing; "
                  "docs/report.md)");
   app.add_flag("--progress", options.progress, "print each solver iteration and its cost on stderr");
+  app.add_flag("--accept-worse", options.accept_worse,
+               "write --out-robot and exit 0 even when the calibrated robot is not predicted to be better than "
+               "nominal");
   if (const std::optional<int> exit_code = cli::Parse(app, "rmc-solve", argc, argv)) return *exit_code;
   return cli::RunReporting("rmc-solve", [&] { return Run(options); });
 }

@@ -1,5 +1,6 @@
 #include "rmc/core/ceres_calibration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -17,6 +18,7 @@
 #include "measurement_covariance.h"
 #include "nuisance_analysis.h"
 #include "rmc/core/forward_kinematics.h"
+#include "rmc/core/predicted_accuracy.h"
 #include "rmc/core/rigid_transform.h"
 
 namespace rmc {
@@ -98,8 +100,10 @@ class ProgressCallback : public ceres::IterationCallback {
 // One least-squares problem over a given set of free geometry values. Owns its parameter blocks.
 class CalibrationProblem {
  public:
+  // geometry_prior_root: A with A^T A the inverse prior covariance of the free values (MAP), or empty for none.
   CalibrationProblem(const RobotModel& nominal, const Campaign& campaign, const std::vector<int>& free_indices,
-                     const std::vector<RulerBlocks>& rulers, const CalibrationOptions& options)
+                     const std::vector<RulerBlocks>& rulers, const CalibrationOptions& options,
+                     const Eigen::MatrixXd& geometry_prior_root = Eigen::MatrixXd())
       : free_indices_(free_indices), rulers_(rulers) {
     auto assembler = std::make_shared<GeometryAssembler>();
     assembler->layout = LayoutOf(nominal);
@@ -166,6 +170,14 @@ class CalibrationProblem {
       problem_->AddResidualBlock(new ceres::NormalPrior(A, b), nullptr, blocks.pose.data());
       num_prior_residuals_ += static_cast<int>(blocks.prior.size());
     }
+    // The manufacturing tolerances as a prior on the free geometry (MAP), centred on the nominal values.
+    if (geometry_prior_root.size() > 0 && !free_values_.empty()) {
+      const int n = static_cast<int>(free_values_.size());
+      ceres::Vector b(n);
+      for (int k = 0; k < n; ++k) b[k] = free_values_[static_cast<size_t>(k)];
+      problem_->AddResidualBlock(new ceres::NormalPrior(geometry_prior_root, b), nullptr, free_values_.data());
+      num_prior_residuals_ += n;
+    }
   }
 
   ceres::Problem& problem() { return *problem_; }
@@ -189,6 +201,40 @@ class CalibrationProblem {
     evaluate.apply_loss_function = false;
     double cost = 0.0;
     return problem_->Evaluate(evaluate, &cost, residuals, nullptr, nullptr);
+  }
+
+  // Redundancy numbers of the measurement residuals at the current values: r_i = 1 - j_i^T N^-1 j_i, N the
+  // information of every residual (measurements and priors) over every estimated coordinate (Baarda). Each row
+  // touches the geometry and one ruler block, so N is small and each r_i a short sum.
+  bool Redundancy(std::vector<double>* redundancy) {
+    ceres::Problem::EvaluateOptions evaluate;
+    evaluate.parameter_blocks = BlockOrder();
+    evaluate.apply_loss_function = false;
+    double cost = 0.0;
+    ceres::CRSMatrix crs;
+    if (!problem_->Evaluate(evaluate, &cost, nullptr, nullptr, &crs)) return false;
+    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(crs.num_cols, crs.num_cols);
+    for (int r = 0; r < crs.num_rows; ++r) {
+      for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a) {
+        for (int b = crs.rows[r]; b < crs.rows[r + 1]; ++b) {
+          N(crs.cols[a], crs.cols[b]) += crs.values[a] * crs.values[b];
+        }
+      }
+    }
+    const Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
+    if (ldlt.info() != Eigen::Success) return false;
+    const Eigen::MatrixXd N_inverse = ldlt.solve(Eigen::MatrixXd::Identity(crs.num_cols, crs.num_cols));
+    redundancy->assign(static_cast<size_t>(num_residuals_), 0.0);
+    for (int r = 0; r < num_residuals_; ++r) {
+      double leverage = 0.0;
+      for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a) {
+        for (int b = crs.rows[r]; b < crs.rows[r + 1]; ++b) {
+          leverage += crs.values[a] * N_inverse(crs.cols[a], crs.cols[b]) * crs.values[b];
+        }
+      }
+      (*redundancy)[static_cast<size_t>(r)] = std::clamp(1.0 - leverage, 0.0, 1.0);
+    }
+    return true;
   }
 
   // The measurements' whitened Jacobian at the current values (in the tangent space of the ruler blocks), split by
@@ -356,6 +402,7 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
 
   // Observability of the candidates and of the ruler poses.
   std::vector<int> free_indices = candidates;
+  Eigen::MatrixXd information_all;  // R over every candidate, the nuisance projected out (nominal geometry)
   {
     CalibrationProblem analysis(nominal, campaign, candidates, rulers, options);
     internal::SplitJacobian split;
@@ -392,8 +439,8 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
     // 2. What the data can identify of the geometry in principle, the free ruler coordinates projected out.
     std::vector<std::string> names;
     for (int index : candidates) names.push_back(info[index].name);
-    result.observability = AnalyseObservability(internal::ProjectedGeometryFactor(split, all_candidates, free), names,
-                                                NumPoses(campaign), options.observability);
+    information_all = internal::ProjectedGeometryFactor(split, all_candidates, free);
+    result.observability = AnalyseObservability(information_all, names, NumPoses(campaign), options.observability);
 
     // 3. Ruler coordinates determined worse than a ruler's placement on the table is known (the geometry that can
     //    be identified being estimated too), worst first per placement: a prior keeps them near their first
@@ -430,7 +477,11 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
 
     // 4. Geometry parameters determined worse than a plausible manufacturing error, worst first. Ruler coordinates
     //    with a prior count as free: the prior is far weaker than the data on what they see.
-    if (options.fix_unidentifiable) {
+    // With the prior (MAP) no cut is needed: a weak parameter stays near nominal by itself.
+    if (options.fix_unidentifiable && options.geometry_prior) {
+      free_indices.clear();
+      for (int column : columns) free_indices.push_back(candidates[column]);
+    } else if (options.fix_unidentifiable) {
       std::vector<double> plausible;
       std::vector<const char*> units;
       for (int index : candidates) {
@@ -449,7 +500,33 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
     return result;
   }
 
-  CalibrationProblem calibration(nominal, campaign, free_indices, rulers, options);
+  // The prior of the free values: the tolerances, each kept parameter carrying those of the held ones it absorbs.
+  const Eigen::VectorXd tolerance_of_candidates = PriorSigmas(nominal, candidates);
+  std::vector<int> estimated_columns;  // positions of free_indices in candidates
+  for (int index : free_indices) {
+    estimated_columns.push_back(
+        static_cast<int>(std::find(candidates.begin(), candidates.end(), index) - candidates.begin()));
+  }
+  Eigen::MatrixXd prior_covariance, prior_information, prior_root;
+  if (options.geometry_prior) {
+    std::vector<std::pair<int, std::vector<std::pair<int, double>>>> regroupings;
+    if (options.fix_unidentifiable) {
+      for (const Regrouping& r : result.observability.regroupings) regroupings.push_back({r.column, r.absorbed_into});
+    }
+    prior_covariance = RegroupedPriorCovariance(estimated_columns, tolerance_of_candidates, regroupings);
+    const int n = static_cast<int>(free_indices.size());
+    if (options.geometry_prior_covariance.size() > 0) {
+      if (options.geometry_prior_covariance.rows() != n || options.geometry_prior_covariance.cols() != n) {
+        result.message = "invalid options: geometry_prior_covariance is not over the free parameters";
+        return result;
+      }
+      prior_covariance = options.geometry_prior_covariance;
+    }
+    result.prior_covariance = prior_covariance;
+    prior_information = prior_covariance.llt().solve(Eigen::MatrixXd::Identity(n, n));
+    prior_root = Eigen::LLT<Eigen::MatrixXd>(prior_information).matrixU();
+  }
+  CalibrationProblem calibration(nominal, campaign, free_indices, rulers, options, prior_root);
   int estimated = static_cast<int>(free_indices.size());
   for (RulerBlocks& r : calibration.rulers()) estimated += calibration.problem().ParameterBlockTangentSize(r.pose.data());
   result.num_residuals = calibration.num_residuals();
@@ -512,7 +589,15 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
   result.residuals_after.resize(static_cast<size_t>(result.num_residuals));
   // Each prior residual is a pseudo-measurement of the coordinate it constrains.
   const int dof = result.num_residuals + calibration.num_prior_residuals() - estimated;
+  result.degrees_of_freedom = dof;
   result.variance_factor = 2.0 * summary.final_cost / dof;
+  if (!calibration.Redundancy(&result.redundancy)) result.redundancy.clear();
+  {
+    // What the estimate is worth against the truth, for the predicted accuracy: linearised at nominal, the noise
+    // part scaled by the variance factor when the data scatter more than the noise model says.
+    result.error_covariance = EstimationErrorCovariance(information_all, estimated_columns, tolerance_of_candidates,
+                                                       prior_information, std::max(1.0, result.variance_factor));
+  }
 
   // Covariance of the identified geometry, the ruler poses being estimated too. The problem is full rank once the
   // unidentifiable parameters are fixed, so sparse QR (SuiteSparse) serves; dense SVD is the fallback.
@@ -554,6 +639,13 @@ CalibrationResult CalibrateWithCeres(const RobotModel& nominal, const Campaign& 
       const int k = static_cast<int>(where - free_indices.begin());
       estimate.sigma = std::sqrt(std::max(0.0, covariance[static_cast<size_t>(k) * n + k]));
       identified_positions.push_back(k);
+      const double prior_sigma = options.geometry_prior ? std::sqrt(prior_covariance(k, k)) : 0.0;
+      if (options.geometry_prior && estimate.sigma > 0.7 * prior_sigma) {
+        char text[160];
+        std::snprintf(text, sizeof(text), "%s: sigma %.2e %s of a %.2e %s tolerance", estimate.name.c_str(),
+                      estimate.sigma, UnitSymbol(estimate.unit), prior_sigma, UnitSymbol(estimate.unit));
+        result.prior_dominated.push_back(text);
+      }
     }
     result.parameters.push_back(estimate);
   }

@@ -176,8 +176,26 @@ double ReadRepeatability(const MapReader& file) {
   return value;
 }
 
+// Optional: the manufacturing tolerances (one sigma) that calibration takes as prior knowledge.
+void ReadTolerances(const MapReader& file, ManufacturingTolerances* tolerances) {
+  const MapReader::Entry* entry = file.Find("tolerances");
+  if (entry == nullptr) return;
+  const MapReader map(file.source(), "tolerances", entry->value, entry->line);
+  std::vector<std::string> keys;
+  AddSpellings("length", kLength, &keys);
+  AddSpellings("angle", kAngle, &keys);
+  map.ExpectOnly(keys);
+  tolerances->length_m = RequiredQuantity(map, "length", kLength, " (one standard deviation of the lengths)");
+  tolerances->angle_rad = RequiredQuantity(map, "angle", kAngle, " (one standard deviation of the angles)");
+  if (!(tolerances->length_m > 0.0) || !(tolerances->angle_rad > 0.0)) {
+    map.Fail(entry->line, "tolerances", "must be positive");
+  }
+  tolerances->stated = true;
+}
+
 std::vector<std::string> FileKeys() {
-  std::vector<std::string> keys = {"schema", "name", "description", "convention", "joints", "flange", "base", "tool"};
+  std::vector<std::string> keys = {"schema", "name", "description", "convention", "joints", "flange", "base", "tool",
+                                   "tolerances"};
   AddSpellings("repeatability", kLength, &keys);
   keys.push_back("sources");
   return keys;
@@ -199,6 +217,7 @@ RobotModel ReadRobot(const std::string& source, const YAML::Node& root) {
   ReadTransform(file, "base", &model.base, &model.base_is_parameter);
   ReadTransform(file, "tool", &model.tool, &model.tool_is_parameter);
   model.repeatability_m = ReadRepeatability(file);
+  ReadTolerances(file, &model.tolerances);
   model.sources = ReadSources(file);
   // The checks above name the line of every problem they know of; this is the model's own, last word.
   const std::string problem = ValidateRobotModel(model);
@@ -325,6 +344,12 @@ std::string EmitRobot(const RobotModel& model) {
   EmitTransform(out, "base", model.base, model.base_is_parameter);
   EmitTransform(out, "tool", model.tool, model.tool_is_parameter);
   EmitLength(out, "repeatability", model.repeatability_m);
+  if (model.tolerances.stated) {
+    out << YAML::Key << "tolerances" << YAML::Value << YAML::Flow << YAML::BeginMap;
+    EmitLength(out, "length", model.tolerances.length_m);
+    EmitAngle(out, "angle", model.tolerances.angle_rad);
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "sources" << YAML::Value << YAML::BeginMap;
   for (const auto& [key, text] : model.sources) out << YAML::Key << key << YAML::Value << text;
   out << YAML::EndMap;

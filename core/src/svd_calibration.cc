@@ -13,6 +13,7 @@
 #include "measurement_covariance.h"
 #include "rmc/core/forward_kinematics.h"
 #include "rmc/core/jacobian.h"
+#include "rmc/core/predicted_accuracy.h"
 #include "rmc/core/rigid_transform.h"
 #include "rmc/core/ruler_model.h"
 
@@ -357,6 +358,7 @@ CalibrationResult CalibrateWithTruncatedSvd(const RobotModel& nominal, const Cam
   // iteration, at the nominal geometry, where the structural dependencies are exact.
   std::vector<int> subset;
   Linearisation system;
+  Eigen::MatrixXd nominal_jacobian;  // whitened, every candidate: the predicted accuracy's linear model
   for (int iteration = 0; iteration <= options.iterations; ++iteration) {
     const RobotModel model = WithGeometry(nominal, geometry);
     system = Linearise(model, campaign, candidates);
@@ -375,6 +377,7 @@ CalibrationResult CalibrateWithTruncatedSvd(const RobotModel& nominal, const Cam
       std::vector<std::string> names;
       for (int index : candidates) names.push_back(info[index].name);
       result.observability = AnalyseObservability(system.jacobian, names, num_poses, observability_options);
+      nominal_jacobian = system.jacobian;
       subset = result.observability.identifiable_columns;
       result.initial_cost = 0.5 * system.error.squaredNorm();
       result.residuals_before = ToStd(system.error);
@@ -468,6 +471,12 @@ CalibrationResult CalibrateWithTruncatedSvd(const RobotModel& nominal, const Cam
   result.num_estimated = n;
   const int dof = result.num_residuals - n;
   result.variance_factor = dof > 0 ? 2.0 * result.final_cost / dof : 0.0;
+  result.degrees_of_freedom = dof;
+  // Least squares without a prior: what the data do not identify keeps the robot's whole manufacturing error, and
+  // the noise part grows with the variance factor (the rulers held at their nominal orientation are part of what
+  // this path's residuals do not model).
+  result.error_covariance = EstimationErrorCovariance(nominal_jacobian, identified, PriorSigmas(nominal, candidates),
+                                                      Eigen::MatrixXd(), std::max(1.0, result.variance_factor));
   result.message = std::to_string(result.iterations) + " iterations; " + std::to_string(n) + " of " +
                    std::to_string(candidates.size()) + " parameters identifiable";
   if (!dropped.empty()) result.message += "; not independent at the final geometry, returned to nominal: " + dropped;

@@ -7,8 +7,10 @@
 
 #include "rmc/core/campaign_file.h"
 #include "rmc/core/ceres_calibration.h"
+#include "rmc/core/outlier_detection.h"
 #include "rmc/core/parameters.h"
 #include "rmc/core/robot_file.h"
+#include "rmc/report/calibration_checks.h"
 #include "rmc/report/calibration_report.h"
 #include "text_files.h"
 
@@ -106,36 +108,65 @@ rmc_lcm::calibration_result_t ResultMessage(const std::string& campaign_name, co
   return m;
 }
 
+void AddChecksJson(const report::CalibrationChecks& checks, const Campaign& campaign, nlohmann::json* j) {
+  (*j)["predicted_accuracy"] =
+      checks.predicted ? report::PredictedAccuracyJson(*checks.predicted) : nlohmann::json(nullptr);
+  (*j)["variance_test"] = report::VarianceTestJson(checks.variance_test);
+  (*j)["outliers"] = report::OutliersJson(checks, campaign);
+  (*j)["uncontrolled_images"] = report::UncontrolledJson(checks);
+  (*j)["warnings"] = checks.warnings;
+  (*j)["not_better_than_nominal"] = checks.not_better_than_nominal;
+}
+
 rmc_lcm::calibration_result_t SolveAndWrite(const std::string& campaign_name, const RmcdConfig& config,
                                             const Campaign& campaign, const std::string& directory) {
-  CalibrationResult result;
+  CheckedCalibration detection;
+  CalibrationResult& result = detection.result;
+  report::CalibrationChecks checks;
   try {
-    SaveCampaignFile(campaign, In(directory, kCampaignFileName));
-    result = CalibrateWithCeres(config.nominal, campaign);
+    const std::string campaign_file = In(directory, kCampaignFileName);
+    SaveCampaignFile(campaign, campaign_file);
+    // As rmc-solve: robust first, bad images found and named (lines of campaign.csv), then the checks.
+    detection = CalibrateWithOutlierDetection(config.nominal, campaign);
+    if (result.success) {
+      checks = report::CheckCalibration(config.nominal, detection, result,
+                                        report::CampaignFileRulerLines(campaign_file, campaign));
+    }
   } catch (const std::exception& e) {
     result.success = false;
     result.message = e.what();
   }
-  rmc_lcm::calibration_result_t message = ResultMessage(campaign_name, config.nominal, campaign, result, NowUtime());
+  const Campaign& solved = detection.cleaned.placements.empty() ? campaign : detection.cleaned;
+  rmc_lcm::calibration_result_t message = ResultMessage(campaign_name, config.nominal, solved, result, NowUtime());
+  // A result its own checks do not trust is not a calibration: no robot file, and the campaign ends FAILED with
+  // the reason; every other failed test is said in the message.
+  const bool publish = result.success && !checks.not_better_than_nominal;
+  if (result.success) {
+    std::string warnings;
+    for (const std::string& warning : checks.warnings) warnings += "; WARNING: " + warning;
+    message.message = (publish ? result.message : "not published as a calibration: " + result.message) + warnings;
+    message.success = publish;
+  }
   try {
-    if (result.success) {
+    if (publish) {
       RobotModel calibrated = result.calibrated;
       calibrated.sources["calibration"] = "rmcd campaign " + campaign_name + " (" +
                                           std::to_string(campaign.ruler.size()) + " images), ceres";
       SaveRobotFile(calibrated, In(directory, kCalibratedRobotFileName));
       message.robot_file = In(directory, kCalibratedRobotFileName);
     }
-    text_files::SaveTextAtomically("solve report",
-                                   SolveJson(campaign_name, config.nominal, campaign, result).dump(2) + "\n",
-                                   In(directory, kSolveReportFileName));
+    nlohmann::json solve_json = SolveJson(campaign_name, config.nominal, solved, result);
+    if (result.success) AddChecksJson(checks, campaign, &solve_json);
+    text_files::SaveTextAtomically("solve report", solve_json.dump(2) + "\n", In(directory, kSolveReportFileName));
     message.report_file = In(directory, kSolveReportFileName);
     if (result.success) {
       // The calibration report a person looks at (docs/report.md): the same as rmc-solve --report of this campaign.
       report::ReportInputs inputs;
       inputs.title = "Calibration of " + config.nominal.name + ", rmcd campaign " + campaign_name;
-      inputs.campaign = campaign;
+      inputs.campaign = solved;
       inputs.nominal = config.nominal;
       inputs.result = result;
+      inputs.checks = checks;
       report::WriteCalibrationReport(inputs, In(directory, kReportDirectoryName));
       message.report_file = (std::filesystem::path(In(directory, kReportDirectoryName)) / "index.html").string();
     }

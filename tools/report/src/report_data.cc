@@ -223,6 +223,7 @@ ReportData BuildReportData(const ReportInputs& in, const ReportProgress& progres
   if (progress && in.actual && in.validation) progress("report: validation error per configuration");
   d.validation_poses = PerPose(in);
   d.compensation = in.compensation;
+  d.checks = in.checks;
   d.repeatability_m = in.validation ? in.validation->repeatability_m : in.nominal.repeatability_m;
   return d;
 }

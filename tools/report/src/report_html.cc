@@ -36,6 +36,8 @@ th, td { border: 1px solid #ddd; padding: 2px 6px; } th { background: #f2f2f2; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; }
 tr.not-identified td { color: #888; } tr.total td { font-weight: bold; }
 details { margin: 8px 0; } summary { cursor: pointer; }
+div.warning { background: #fde2e1; border: 2px solid #c0392b; padding: 8px 12px; margin: 12px 0; max-width: 1100px; }
+div.warning li { margin: 4px 0; }
 )";
 
 std::string Section(const std::string& id, const std::string& heading, const std::string& how,
@@ -244,13 +246,71 @@ std::string ValidationSection(const ReportData& d) {
                  plots, tables);
 }
 
+// Every failed test, above everything else: a user who reads nothing else must see it.
+std::string WarningBanner(const ReportData& d) {
+  if (!d.checks || d.checks->warnings.empty()) return "";
+  std::string banner = "<div class=\"warning\"><strong>Warning";
+  if (d.checks->not_better_than_nominal) banner += ": do not install this calibration";
+  banner += "</strong><ul>";
+  for (const std::string& text : d.checks->warnings) banner += "<li>" + Escape(text) + "</li>";
+  return banner + "</ul></div>\n";
+}
+
+std::string ChecksSection(const ReportData& d) {
+  if (!d.checks) return "";
+  const CalibrationChecks& c = *d.checks;
+  std::string tables;
+  if (c.predicted) {
+    Table t("Predicted position error, taught work frame [um], " + std::to_string(c.predicted->configurations) +
+                " random configurations",
+            {"", "RMS", "largest per-configuration RMS"});
+    t.Row({"nominal robot (its manufacturing tolerances)", Um(c.predicted->nominal.rms_m),
+           Um(c.predicted->nominal.max_m)});
+    t.Row({"calibrated robot", Um(c.predicted->calibrated.rms_m), Um(c.predicted->calibrated.max_m)});
+    if (d.validation) {
+      t.Row({"measured against the truth: nominal / calibrated", Um(d.validation->nominal.rms_m),
+             Um(d.validation->calibrated.rms_m)});
+    }
+    tables += t.Finish();
+  }
+  Table v("Variance factor test", {"variance factor", "99.9 % band", "degrees of freedom", "passed"});
+  v.Row({Number(c.variance_test.variance_factor, 3),
+         Number(c.variance_test.lower, 3) + " - " + Number(c.variance_test.upper, 3),
+         std::to_string(c.variance_test.dof), c.variance_test.passed ? "yes" : "NO"});
+  tables += v.Finish();
+  std::string list = "<ul>";
+  for (const Outlier& o : c.outliers) list += "<li>" + Escape(OutlierText(c, o)) + "</li>";
+  list += "</ul>";
+  tables += c.outliers.empty() ? "<p>No image failed the outlier test.</p>"
+                               : "<p>Outliers (" + std::to_string(c.outliers.size()) + "):</p>" + list;
+  if (!c.uncontrolled.empty()) {
+    std::string images = "<ul>";
+    for (const UncontrolledImage& u : c.uncontrolled) {
+      images += "<li>placement " + std::to_string(u.placement + 1) + " step " + std::to_string(u.step) +
+                ": redundancy " + Number(u.redundancy, 3) +
+                (u.misread_undetectable ? ", a misread graduation would not be detected" : "") + "</li>";
+    }
+    tables += Folded(std::to_string(c.uncontrolled.size()) +
+                         " image(s) whose errors this design cannot detect (redundancy near 0)",
+                     images + "</ul>");
+  }
+  return Section("checks", "0. How good is this calibration",
+                 "Predicted from the solve itself, without ground truth: the posterior covariance of the geometry "
+                 "(the robot file's manufacturing tolerances where the data say nothing) propagated to the tool "
+                 "position at random configurations, the gauge removed by the taught work frame; the nominal "
+                 "robot's from the tolerances alone. The variance factor test says whether the residuals fit the "
+                 "noise model; data snooping (normalised residuals against the normal distribution) finds bad "
+                 "images, and names misread graduations (an along residual of a whole number of pitches).",
+                 "", tables);
+}
+
 }  // namespace
 
 std::string ReportHtml(const ReportData& d) {
   std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + Escape(d.title) +
                      "</title><style>" + kStyle + "</style></head><body>\n";
-  page += "<h1>" + Escape(d.title) + "</h1>\n" + SummaryTable(d);
-  page += GeometrySection(d) + ResidualSection(d) + DeviationSection(d) + SpectrumSection(d) + CorrelationSection(d) +
+  page += "<h1>" + Escape(d.title) + "</h1>\n" + WarningBanner(d) + SummaryTable(d);
+  page += ChecksSection(d) + GeometrySection(d) + ResidualSection(d) + DeviationSection(d) + SpectrumSection(d) + CorrelationSection(d) +
           ValidationSection(d);
   page += "<p class=\"how\">Written by rmc (docs/report.md); the same numbers, in SI units, are in report.json.</p>\n";
   page += "</body></html>\n";

@@ -106,6 +106,15 @@ nlohmann::json ReportJson(const ReportData& d) {
                 {"initial_cost", d.initial_cost},     {"final_cost", d.final_cost},
                 {"variance_factor", d.variance_factor}};
   j["placements"] = GeometryJson(d.geometry);
+  if (d.checks) {
+    j["checks"] = {{"warnings", d.checks->warnings},
+                   {"not_better_than_nominal", d.checks->not_better_than_nominal},
+                   {"variance_test", VarianceTestJson(d.checks->variance_test)},
+                   {"outliers", OutliersJson(*d.checks, {})},
+                   {"uncontrolled", UncontrolledJson(*d.checks)},
+                   {"predicted_accuracy", d.checks->predicted ? PredictedAccuracyJson(*d.checks->predicted)
+                                                               : nlohmann::json(nullptr)}};
+  }
   j["residuals"] = ResidualsJson(d.residuals);
   j["parameters"] = ParametersJson(d.parameters);
   j["fixed_nuisance"] = d.fixed_nuisance;

@@ -29,6 +29,16 @@ struct CalibrationOptions {
   // known of the robot at hand.
   double plausible_length_deviation_m = 1e-3;
   double plausible_angle_deviation_rad = 1e-3;
+  // Prior knowledge of the deviations (maximum a posteriori): a Gaussian prior N(0, tolerance^2) on every free
+  // geometry value, the tolerances of the nominal robot (RobotModel::tolerances), in place of the practical-
+  // identifiability cut above. Where the data are weak the estimate stays near nominal instead of spreading noise;
+  // where they are strong the prior does not matter. Off: least squares with the cut (the Ceres path; the SVD path
+  // has no prior).
+  bool geometry_prior = true;
+  // When not empty (square, over the free values in geometry order): the prior covariance to use instead of the one
+  // built from the tolerances, to repeat a solve's prior exactly (CalibrationResult::prior_covariance; rmc-solve's
+  // noise-free comparison, whose own analysis could hold another member of a dependent pair).
+  Eigen::MatrixXd geometry_prior_covariance;
   // How well a ruler's placement on the table is known: a ruler coordinate the data would determine worse than
   // this gets a normal prior of this sigma about its first estimate (the nominal orientation, the position from the
   // reference image), so that it stays where the table puts it without biasing what the data see.
@@ -85,6 +95,11 @@ struct CalibrationResult {
   // Parameters the data identify in principle but too poorly to use (predicted sigma above the plausible
   // deviation), with that sigma: "alpha[5]: sigma 7.3e-03 rad".
   std::vector<std::string> poorly_determined;
+  // Parameters estimated with the prior (geometry_prior) that the data hardly inform: posterior sigma above 70 % of
+  // the tolerance, so they stay near nominal ("alpha[5]: sigma 9.1e-05 rad of a 1.0e-04 rad tolerance").
+  std::vector<std::string> prior_dominated;
+  // The prior covariance the solve used on the identified parameters (in the order of `parameters`), empty without.
+  Eigen::MatrixXd prior_covariance;
   // Ruler coordinates no measurement sees, held at their first estimate ("placement 1 ('hole-1'): ruler roll about
   // its length (not seen)"), and those the data determine worse than the placement is known, held near it by a
   // prior ("... (poorly determined: held near its placement by a prior)").
@@ -94,7 +109,16 @@ struct CalibrationResult {
   double final_cost = 0.0;
   int num_residuals = 0;
   int num_estimated = 0;       // identifiable geometry parameters plus nuisance parameters (tangent-space sizes)
-  double variance_factor = 0.0;  // 2 final_cost / (num_residuals - num_estimated): about 1 when the noise model is right
+  double variance_factor = 0.0;  // 2 final_cost / degrees_of_freedom: about 1 when the noise model is right
+  // Residuals (measurements and prior pseudo-measurements) minus unknowns: the chi-square test's degrees of freedom.
+  int degrees_of_freedom = 0;
+  // Covariance of (estimate - truth) over every candidate, in the order of `parameters`: the posterior where the data
+  // determine a parameter, the prior's spread (the robot's tolerances) where they do not, the noise part scaled up by
+  // the variance factor when that exceeds 1 (predicted_accuracy.h). Empty when it could not be formed.
+  Eigen::MatrixXd error_covariance;
+  // Redundancy number of every measurement residual component, in the order of residuals_after (Ceres path; empty
+  // for the SVD path, whose rows mix the images of a placement): how much of an error in it shows in its own residual.
+  std::vector<double> redundancy;
   // Whitened residuals (in sigmas) per measurement component, before and after, in campaign order (ruler
   // observations x 3, then absolute observations x 3 or 6).
   std::vector<double> residuals_before;

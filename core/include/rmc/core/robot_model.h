@@ -58,6 +58,18 @@ struct JointLimit {
   double upper = 0.0;  // rad
 };
 
+// How far the real robot's geometry may lie from this nominal one: one standard deviation of the machining and
+// assembly errors, per kind of value. Calibration uses it as prior knowledge (a Gaussian prior on the deviations,
+// docs/calibration.md "How rmc checks its answer"): where the data are weak the estimate stays near nominal, and the
+// accuracy of the nominal robot is predicted from it. The defaults are a small industrial arm's: a tenth of a
+// millimetre and a tenth of a milliradian (the deviations rmc's simulated plans draw, 0.1 mm and 0.1 mrad, are of
+// that size); a robot file states its own with `tolerances`.
+struct ManufacturingTolerances {
+  double length_m = 1e-4;   // d, a, base and tool positions
+  double angle_rad = 1e-4;  // theta offsets, alpha, beta, base and tool angles
+  bool stated = false;      // given by the robot file (written back only then)
+};
+
 struct RobotModel {
   std::string name;
   Convention convention = Convention::kStandardDH;
@@ -71,6 +83,7 @@ struct RobotModel {
   bool tool_is_parameter = false;
   std::vector<JointLimit> joint_limits;  // one per link
   double repeatability_m = 0.0;          // stated pose repeatability (+-), 0 if unknown
+  ManufacturingTolerances tolerances;
   std::string description;
   // Where each group of numbers comes from ("geometry", "joint_limits", "repeatability", ...), as the robot
   // file states it: a calibration is only as trustworthy as its nominal model.

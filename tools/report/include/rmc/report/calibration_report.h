@@ -14,6 +14,7 @@
 #include "rmc/core/campaign.h"
 #include "rmc/core/robot_model.h"
 #include "rmc/core/validation.h"
+#include "rmc/report/calibration_checks.h"
 
 namespace rmc::report {
 
@@ -32,6 +33,8 @@ struct ReportInputs {
   std::optional<ValidationReport> validation;
   uint64_t validation_seed = ValidationOptions{}.seed;
   std::optional<CompensationReport> compensation;
+  // What the solve says about its own answer (predicted accuracy, tests, outliers, warnings): a banner and a section.
+  std::optional<CalibrationChecks> checks;
 };
 
 // The report folder is unusable: it exists and is not a folder. Bad input for a tool.

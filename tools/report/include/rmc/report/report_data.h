@@ -101,6 +101,7 @@ struct ReportData {
   ValidationPoses validation_poses;  // empty without the true robot
   std::optional<CompensationReport> compensation;
   double repeatability_m = 0.0;  // the nominal robot file's stated repeatability
+  std::optional<CalibrationChecks> checks;  // the banner and section 0
 };
 
 // Throws std::invalid_argument when the result is not a successful solve of the campaign.
