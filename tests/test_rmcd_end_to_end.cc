@@ -26,6 +26,7 @@
 #include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 
+#include "rmc/core/statistical_tests.h"
 #include "rmc/lab/lcm_subscription.h"
 
 namespace rmc {
@@ -138,8 +139,15 @@ void ExpectTheTruthAndTheSameOfflineSolve(const LabRun& run) {
   std::map<std::string, nlohmann::json> by_name;
   for (const nlohmann::json& p : daemon["parameters"]) by_name[p["name"].get<std::string>()] = p;
   ASSERT_EQ(by_name.size(), offline["parameters"].size());
-  int identified = 0;
+  int identified = 0, determined = 0;
   double sum_squares = 0.0;
+  // Parameters the data hardly inform stay near nominal by the prior: their posterior sigma is the prior's, and
+  // the noise moves them far less than that, so they do not enter the mean square below.
+  std::set<std::string> prior_dominated;
+  for (const nlohmann::json& text : offline["prior_dominated"]) {
+    const std::string line = text;
+    prior_dominated.insert(line.substr(0, line.find(':')));
+  }
   for (const nlohmann::json& p : offline["parameters"]) {
     const std::string name = p["name"];
     ASSERT_EQ(by_name.count(name), 1u) << name;
@@ -155,15 +163,27 @@ void ExpectTheTruthAndTheSameOfflineSolve(const LabRun& run) {
     const double sigma = p["sigma"].get<double>();
     ASSERT_GT(sigma, 0.0) << name;
     EXPECT_LT(std::abs(error), 4.5 * sigma) << run.campaign << ": " << name << " error " << error << ", sigma " << sigma;
+    if (prior_dominated.count(name) != 0) continue;
+    ++determined;
     sum_squares += (error / sigma) * (error / sigma);
   }
-  EXPECT_GE(identified, 12) << "the quick lab plan identifies 15 of 30 parameters (rank 22, 7 of them poorly determined)";
-  // The normalised errors' mean square: 1 when the reported sigmas are right; a chi-square of `identified` degrees
-  // of freedom, so within a factor of about 2.5 for 20 of them (99.9 %), correlations ignored.
-  const double mean_square = sum_squares / identified;
-  std::printf("%s: %d identified, mean squared normalised error %.2f\n", run.campaign.c_str(), identified, mean_square);
-  EXPECT_LT(mean_square, 2.5) << run.campaign;
-  EXPECT_GT(mean_square, 0.2) << run.campaign;
+  // The calibration improves the robot, or says it cannot: its own prediction, and the truth.
+  ASSERT_TRUE(daemon["predicted_accuracy"].is_object()) << daemon.dump(2);
+  EXPECT_FALSE(daemon["not_better_than_nominal"].get<bool>());
+  EXPECT_LT(daemon["predicted_accuracy"]["calibrated"]["rms_m"].get<double>(),
+            daemon["predicted_accuracy"]["nominal"]["rms_m"].get<double>());
+  EXPECT_LE(offline["validation"]["calibrated"]["rms_m"].get<double>(),
+            1.05 * offline["validation"]["nominal"]["rms_m"].get<double>());
+  EXPECT_GE(identified, 12) << "the quick lab plan identifies 22 of 30 parameters (rank 22), most near the prior";
+  // The normalised errors' mean square: 1 when the reported sigmas are right (a little less with the prior, whose
+  // posterior sigma also covers the truth's spread); a chi-square of `determined` degrees of freedom over that
+  // number, correlations ignored: its two-sided 99.9 % band.
+  ASSERT_GE(determined, 4) << "parameters the data determine better than the prior";
+  const double mean_square = sum_squares / determined;
+  std::printf("%s: %d identified, %d determined by the data, mean squared normalised error %.2f\n",
+              run.campaign.c_str(), identified, determined, mean_square);
+  EXPECT_LT(mean_square, ChiSquareQuantile(0.9995, determined) / determined) << run.campaign;
+  EXPECT_GT(mean_square, ChiSquareQuantile(0.0005, determined) / determined) << run.campaign;
 }
 
 TEST(EndToEnd, SimulatedLabCampaignIdentifiesTheTruthAndTheLogReproducesTheDaemon) {
