@@ -194,25 +194,22 @@ class CalibrationProblem {
     return blocks;
   }
 
-  // Whitened residuals (measurements first, then the ruler priors) at the current values.
-  bool Evaluate(std::vector<double>* residuals) {
+  // Whitened residuals (measurements first, then the priors) and/or their Jacobian (in the tangent space of the
+  // ruler blocks) at the current values, without the robust loss. False when the model cannot be evaluated.
+  bool Evaluate(std::vector<double>* residuals, ceres::CRSMatrix* jacobian = nullptr) {
     ceres::Problem::EvaluateOptions evaluate;
     evaluate.parameter_blocks = BlockOrder();
     evaluate.apply_loss_function = false;
     double cost = 0.0;
-    return problem_->Evaluate(evaluate, &cost, residuals, nullptr, nullptr);
+    return problem_->Evaluate(evaluate, &cost, residuals, nullptr, jacobian);
   }
 
   // Redundancy numbers of the measurement residuals at the current values: r_i = 1 - j_i^T N^-1 j_i, N the
   // information of every residual (measurements and priors) over every estimated coordinate (Baarda). Each row
   // touches the geometry and one ruler block, so N is small and each r_i a short sum.
   bool Redundancy(std::vector<double>* redundancy) {
-    ceres::Problem::EvaluateOptions evaluate;
-    evaluate.parameter_blocks = BlockOrder();
-    evaluate.apply_loss_function = false;
-    double cost = 0.0;
     ceres::CRSMatrix crs;
-    if (!problem_->Evaluate(evaluate, &cost, nullptr, nullptr, &crs)) return false;
+    if (!Evaluate(nullptr, &crs)) return false;
     Eigen::MatrixXd N = Eigen::MatrixXd::Zero(crs.num_cols, crs.num_cols);
     for (int r = 0; r < crs.num_rows; ++r) {
       for (int a = crs.rows[r]; a < crs.rows[r + 1]; ++a) {
@@ -241,12 +238,8 @@ class CalibrationProblem {
   // placement. Call before any prior is added (an analysis problem has none). False when the model cannot be
   // evaluated.
   bool SplitJacobianOfMeasurements(const Campaign& campaign, internal::SplitJacobian* split) {
-    ceres::Problem::EvaluateOptions evaluate;
-    evaluate.parameter_blocks = BlockOrder();
-    evaluate.apply_loss_function = false;
-    double cost = 0.0;
     ceres::CRSMatrix crs;
-    if (!problem_->Evaluate(evaluate, &cost, nullptr, nullptr, &crs)) return false;
+    if (!Evaluate(nullptr, &crs)) return false;
     std::vector<int> row_placement(static_cast<size_t>(crs.num_rows), -1);
     for (size_t i = 0; i < campaign.ruler.size(); ++i) {
       for (int r = 0; r < 3; ++r) row_placement[3 * i + r] = campaign.ruler[i].placement;
