@@ -17,6 +17,7 @@
 #include "rmc/core/deviations.h"
 #include "rmc/core/outlier_detection.h"
 #include "rmc/core/predicted_accuracy.h"
+#include "rmc/core/robot_file.h"
 #include "rmc/core/statistical_tests.h"
 #include "rmc/core/validation.h"
 
@@ -100,6 +101,29 @@ TEST(PredictedAccuracy, NothingLearnedPredictsTheNominalError) {
   // Half the prior's variance everywhere: the error shrinks by sqrt 2.
   const PredictedAccuracy half = PredictAccuracy(robot, candidates, 0.5 * prior, {}, 300);
   EXPECT_NEAR(half.calibrated.rms_m, p.nominal.rms_m / std::sqrt(2.0), 1e-12);
+}
+
+// The robot file's tolerances: the documented default, read, written back, refused when not positive.
+TEST(ManufacturingTolerances, DefaultReadWrittenAndRefused) {
+  RobotModel robot = LoadConfigRobot("crs_a465");
+  EXPECT_FALSE(robot.tolerances.stated);
+  EXPECT_EQ(robot.tolerances.length_m, 1e-4);
+  EXPECT_EQ(robot.tolerances.angle_rad, 1e-4);
+  EXPECT_EQ(RobotToYaml(robot).find("tolerances"), std::string::npos);
+  robot.tolerances = {0.5e-3, 1e-3, true};
+  const RobotModel again = ParseRobotYaml(RobotToYaml(robot), "again.yaml");
+  EXPECT_TRUE(again.tolerances.stated);
+  EXPECT_DOUBLE_EQ(again.tolerances.length_m, 0.5e-3);
+  EXPECT_DOUBLE_EQ(again.tolerances.angle_rad, 1e-3);
+  const Eigen::VectorXd sigma =
+      PriorSigmas(again, {FindGeometryIndex(again, "d[1]"), FindGeometryIndex(again, "alpha[2]")});
+  EXPECT_DOUBLE_EQ(sigma[0], 0.5e-3);
+  EXPECT_DOUBLE_EQ(sigma[1], 1e-3);
+  std::string text = RobotToYaml(robot);
+  const std::string stated = "length_m: 5e-04";
+  ASSERT_NE(text.find(stated), std::string::npos) << text;
+  text.replace(text.find(stated), stated.size(), "length_m: 0");
+  EXPECT_THROW(ParseRobotYaml(text, "zero.yaml"), RobotFileError);
 }
 
 // ---------------------------------------------------------------------------------------------------------------
