@@ -47,6 +47,13 @@ std::string Section(const std::string& id, const std::string& heading, const std
          "</div></div></section>\n";
 }
 
+// An HTML list of plain-text items, each escaped.
+std::string BulletList(const std::vector<std::string>& items) {
+  std::string list = "<ul>";
+  for (const std::string& text : items) list += "<li>" + Escape(text) + "</li>";
+  return list + "</ul>";
+}
+
 std::string Folded(const std::string& summary, const std::string& content) {
   return "<details><summary>" + Escape(summary) + "</summary>" + content + "</details>\n";
 }
@@ -85,11 +92,9 @@ std::string GeometrySection(const ReportData& d) {
   }
   std::string tables = t.Finish();
   if (!d.fixed_nuisance.empty()) {
-    std::string list = "<ul>";
-    for (const std::string& text : d.fixed_nuisance) list += "<li>" + Escape(text) + "</li>";
     tables += Folded(std::to_string(d.fixed_nuisance.size()) +
                          " ruler coordinates held (no image sees them, or held near the placement by a prior)",
-                     list + "</ul>");
+                     BulletList(d.fixed_nuisance));
   }
   return Section("placements", "1. Placements: poses and joint origins",
                  "The robot at the reference image of every placement (the calibrated model's joint frame origins, "
@@ -251,9 +256,7 @@ std::string WarningBanner(const ReportData& d) {
   if (!d.checks || d.checks->warnings.empty()) return "";
   std::string banner = "<div class=\"warning\"><strong>Warning";
   if (d.checks->not_better_than_nominal) banner += ": do not install this calibration";
-  banner += "</strong><ul>";
-  for (const std::string& text : d.checks->warnings) banner += "<li>" + Escape(text) + "</li>";
-  return banner + "</ul></div>\n";
+  return banner + "</strong>" + BulletList(d.checks->warnings) + "</div>\n";
 }
 
 std::string ChecksSection(const ReportData& d) {
@@ -278,21 +281,20 @@ std::string ChecksSection(const ReportData& d) {
          Number(c.variance_test.lower, 3) + " - " + Number(c.variance_test.upper, 3),
          std::to_string(c.variance_test.dof), c.variance_test.passed ? "yes" : "NO"});
   tables += v.Finish();
-  std::string list = "<ul>";
-  for (const Outlier& o : c.outliers) list += "<li>" + Escape(OutlierText(c, o)) + "</li>";
-  list += "</ul>";
+  std::vector<std::string> outliers;
+  for (const Outlier& o : c.outliers) outliers.push_back(OutlierText(c, o));
   tables += c.outliers.empty() ? "<p>No image failed the outlier test.</p>"
-                               : "<p>Outliers (" + std::to_string(c.outliers.size()) + "):</p>" + list;
+                               : "<p>Outliers (" + std::to_string(c.outliers.size()) + "):</p>" + BulletList(outliers);
   if (!c.uncontrolled.empty()) {
-    std::string images = "<ul>";
+    std::vector<std::string> images;
     for (const UncontrolledImage& u : c.uncontrolled) {
-      images += "<li>placement " + std::to_string(u.placement + 1) + " step " + std::to_string(u.step) +
-                ": redundancy " + Number(u.redundancy, 3) +
-                (u.misread_undetectable ? ", a misread graduation would not be detected" : "") + "</li>";
+      images.push_back("placement " + std::to_string(u.placement + 1) + " step " + std::to_string(u.step) +
+                       ": redundancy " + Number(u.redundancy, 3) +
+                       (u.misread_undetectable ? ", a misread graduation would not be detected" : ""));
     }
     tables += Folded(std::to_string(c.uncontrolled.size()) +
                          " image(s) whose errors this design cannot detect (redundancy near 0)",
-                     images + "</ul>");
+                     BulletList(images));
   }
   return Section("checks", "0. How good is this calibration",
                  "Predicted from the solve itself, without ground truth: the posterior covariance of the geometry "
