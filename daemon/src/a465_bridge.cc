@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "rmc/lab/lcm_channels.h"
@@ -216,8 +217,9 @@ void A465Bridge::PublishHeartbeat(Clock::time_point now) {
     detail = "the controller has not answered for " + std::to_string(static_cast<int>(stalled_s)) + " s";
   } else if (std::chrono::duration<double>(now - health.last_answer).count() > quiet_limit_s) {
     heartbeat.health = rmc_lcm::heartbeat_t::HEALTH_DEGRADED;
-    detail = "no good answer from the controller for " +
-             std::to_string(std::chrono::duration<double>(now - health.last_answer).count()).substr(0, 4) + " s" +
+    char quiet[32];
+    std::snprintf(quiet, sizeof(quiet), "%.1f", std::chrono::duration<double>(now - health.last_answer).count());
+    detail = std::string("no good answer from the controller for ") + quiet + " s" +
              (health.last_failure.empty() ? "" : "; last: " + health.last_failure);
   } else if (health.failed_queries > 0 && health.failed_queries >= health.queries) {
     heartbeat.health = rmc_lcm::heartbeat_t::HEALTH_FAULT;
